@@ -97,6 +97,11 @@ def superset_xml(space: ParameterSpace) -> etree._Element:
             # Visual meshes fade by geom alpha, which a material would override.
             el.attrib.pop("material", None)
             el.set("rgba", _fmt(HAND_RGBA))
+            if el.get("class") != "D_Vizual":
+                # Adroit's 1 mm placeholder boxes of the thumb (V_thbase, V_thhub) keep the
+                # default bits; give them the hand's own convention (contype 1, conaffinity 0)
+                # so that, like every other hand geom, they touch the world but not the hand.
+                el.set("conaffinity", "0")
     # Synchronised joints: first in their host body, frozen at `frozen` (compiled with ref = frozen).
     for sync in sync_specs(space).values():
         host = bodies[sync["host"]]

@@ -8,7 +8,7 @@ Each adds to the stock arm:
   the arm's end effector. At alpha's ``elbow_joint_range`` = 0 the box has zero
   size and the arm is frozen; it grows with that parameter until it no longer
   restricts the arm, where the weld is switched off;
-- **collision exclusion** of every (hand body, arm body) pair;
+- **collision exclusion** of every (hand body, arm body) pair that carries collision geoms;
 - an **arm start pose solved per alpha** (inverse kinematics) so that the palm
   starts at the same place for every alpha and the weld never snaps at reset:
   at reset the confinement is re-anchored at the end effector's actual pose.
@@ -212,12 +212,27 @@ class HerdArm:
         contact = self.root.find("contact")
         if contact is None:
             contact = ET.SubElement(self.root, "contact")
+        # Only bodies that carry a geom able to collide: MuJoCo scans the exclude list
+        # linearly for every overlapping body pair, so pairs that could never touch
+        # would cost time on every step (hand bodies that only hold visual meshes,
+        # arm links that only hold cameras).
+        hand_bodies = [b.get("name") for b in gripper.worldbody.iter("body") if _has_collision_geom(b)]
         arm_bodies = [b.get("name") for b in self._elements["root_body"].iter("body")
-                      if not b.get("name", "").startswith(f"{self.naming_prefix}confinement")]
-        hand_bodies = [b.get("name") for b in gripper.worldbody.iter("body")]
+                      if _has_collision_geom(b) and b.get("name") not in hand_bodies
+                      and not b.get("name", "").startswith(f"{self.naming_prefix}confinement")]
         for hb in hand_bodies:
             for ab in arm_bodies:
                 ET.SubElement(contact, "exclude", body1=hb, body2=ab)
+
+
+def _has_collision_geom(body) -> bool:
+    """Whether any geom of ``body`` may collide: all but the ones with contype = conaffinity = 0.
+
+    A geom that leaves the bits to a default class counts as colliding, so the
+    exclusion errs on the safe side; the hand's geoms that morph switches off keep
+    a nonzero contype (``CONTYPE_OFF``) and therefore count too.
+    """
+    return any((g.get("contype"), g.get("conaffinity")) != ("0", "0") for g in body.findall("geom"))
 
 
 def _fmt(values) -> str:
