@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
 from herd_robosuite.models.space import load_space
+from herd_robosuite.throughput import step_ratio
 
 PENETRATION_LIMIT = 0.005  # m
 
@@ -29,17 +30,6 @@ def _median_time(fn, repeats: int) -> float:
 def _stock_make(target: str):
     return robosuite.make("Lift", robots=STOCK[target][0], has_renderer=False, has_offscreen_renderer=False,
                           use_camera_obs=False, initialization_noise=None)
-
-
-def _steps_per_second(env, steps: int, seed: int = 0) -> float:
-    rng = np.random.default_rng(seed)
-    env.reset()
-    low, high = env.action_spec
-    actions = rng.uniform(low, high, size=(steps, len(low)))
-    t = time.perf_counter()
-    for a in actions:
-        env.step(a)
-    return steps / (time.perf_counter() - t)
 
 
 def _robot_geoms(model) -> np.ndarray:
@@ -108,7 +98,7 @@ def stability_sweep(target: str, random_alphas: int, steps: int, grid=(0.0, 0.25
 
 def run(quick: bool = False) -> dict:
     repeats = 3 if quick else 7
-    steps = 100 if quick else 400
+    steps = 100 if quick else 1000
     result = {}
     # Warm up: first compile processes meshes, numba JIT-compiles the controllers.
     _stock_make("sawyer").close()
@@ -130,11 +120,10 @@ def run(quick: bool = False) -> dict:
     for target in ("sawyer", "jaco"):
         stock = _stock_make(target)
         herd = make_env("Lift", target, 0.5)
-        s_stock = _steps_per_second(stock, steps)
-        s_herd = _steps_per_second(herd, steps)
-        result[f"steps_per_s_stock_{target}"] = s_stock
-        result[f"steps_per_s_herd_{target}"] = s_herd
-        result[f"step_ratio_{target}"] = s_herd / s_stock
+        rates = step_ratio(herd, stock, steps=steps, chunks=4 if quick else 10)
+        result[f"steps_per_s_stock_{target}"] = rates["baseline_steps_per_s"]
+        result[f"steps_per_s_herd_{target}"] = rates["steps_per_s"]
+        result[f"step_ratio_{target}"] = rates["ratio"]
         stock.close()
         herd.close()
     failures = []

@@ -16,8 +16,6 @@
 """
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 REPLAY_SQUEEZE = 0.3  # rad of extra flexion on the finger servos once the demo has closed the hand
@@ -89,24 +87,12 @@ def ik_figures(rerun: bool = False) -> dict:
     }
 
 
-def _steps_per_second(env, steps: int, seed: int = 0) -> float:
-    rng = np.random.default_rng(seed)
-    low, high = env.action_spec
-    env.reset()
-    actions = rng.uniform(low, high, size=(steps, len(low)))
-    start = time.perf_counter()
-    for k in range(steps):
-        if env.done:
-            env.reset()
-        env.step(actions[k])
-    return steps / (time.perf_counter() - start)
-
-
-def step_ratios(steps: int = 300, repeats: int = 3) -> dict:
-    """Best-of-``repeats`` steps/s of HerdDexYCB over Lift, same robot and controller, interleaved."""
+def step_ratios(steps: int = 300, chunks: int = 6) -> dict:
+    """Steps/s of HerdDexYCB over Lift, same robot and controller, interleaved (``herd_robosuite.throughput``)."""
     import robosuite
 
     from herd_robosuite.evolution import controller_config, make_env
+    from herd_robosuite.throughput import step_ratio
 
     pairs = {
         "herd_sawyer_alpha0": (lambda: make_env("HerdDexYCB", "sawyer", 0.0), lambda: make_env("Lift", "sawyer", 0.0)),
@@ -118,12 +104,9 @@ def step_ratios(steps: int = 300, repeats: int = 3) -> dict:
     out = {}
     for key, (make_task, make_lift) in pairs.items():
         task, lift = make_task(), make_lift()
-        rates = {"task": 0.0, "lift": 0.0}
-        for _ in range(repeats):
-            rates["task"] = max(rates["task"], _steps_per_second(task, steps))
-            rates["lift"] = max(rates["lift"], _steps_per_second(lift, steps))
-        out[key] = {"task_steps_per_s": round(rates["task"], 1), "lift_steps_per_s": round(rates["lift"], 1),
-                    "ratio": round(rates["task"] / rates["lift"], 3)}
+        rates = step_ratio(task, lift, steps=steps, chunks=chunks)
+        out[key] = {"task_steps_per_s": round(rates["steps_per_s"], 1),
+                    "lift_steps_per_s": round(rates["baseline_steps_per_s"], 1), "ratio": round(rates["ratio"], 3)}
         task.close()
         lift.close()
     return out
@@ -138,7 +121,7 @@ def run(quick: bool = False, rerun_ik: bool = False) -> dict:
     replay = replay_all()
     scripted = scripted_all()
     by = {n: [k for k, r in (("replay", replay[n]), ("scripted_grasp", scripted[n])) if r["success"]] for n in replay}
-    ratios = step_ratios(steps=100 if quick else 300, repeats=2 if quick else 3)
+    ratios = step_ratios(steps=100 if quick else 600, chunks=4 if quick else 10)
     result.update(
         replay_success_scenes=int(sum(bool(v) for v in by.values())),
         replay_success_by=by,

@@ -264,6 +264,23 @@ class HerdJaco(HerdArm, Jaco):
 class HerdRobot(FixedBaseRobot):
     """A fixed-base robosuite robot that re-anchors its confinement at every reset."""
 
+    def _load_controller(self):
+        super()._load_controller()
+        self._herd_action_dim = None
+
+    @property
+    def action_dim(self):
+        """Length of this robot's action, fixed once its controller is loaded.
+
+        robosuite derives it from the composite controller's action limits
+        (concatenating every part's bounds) three times per physics substep; here
+        it is derived once per controller load — the same number, none of the
+        per-substep Python work.
+        """
+        if getattr(self, "_herd_action_dim", None) is None:
+            self._herd_action_dim = super().action_dim
+        return self._herd_action_dim
+
     def reset(self, deterministic=False, rng=None):
         super().reset(deterministic, rng=rng)
         # The hand makes the kinematic tree wide (51 dofs with a cube): sparse
