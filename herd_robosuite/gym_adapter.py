@@ -96,6 +96,11 @@ class RobosuiteGymEnv(gym.Env):
             parts.append(value)
         return np.concatenate(parts) if parts else np.zeros(0, self.obs_dtype)
 
+    @property
+    def observation_layout(self) -> list[tuple[str, int]]:
+        """``(observable, size)`` pairs of the flat observation, in order (stored beside saved policies)."""
+        return [(key, self._sizes[key]) for key in self.keys]
+
     def observation_slices(self) -> dict[str, slice]:
         """Where each observable sits in the flat observation."""
         out, start = {}, 0

@@ -39,9 +39,13 @@ def _bench_tasks(args) -> int:
 
 def _scenes(args) -> int:
     from herd_robosuite.cli import emit
+    from herd_robosuite.expert import shipped_expert
     from herd_robosuite.tasks.scenes import list_scenes
 
-    scenes = [s.describe() for s in list_scenes()]
+    scenes = []
+    for s in list_scenes():
+        expert = shipped_expert(s.name)
+        scenes.append(dict(s.describe(), expert=None if expert is None else str(expert)))
     if args.json:
         emit({"scenes": scenes}, True)
     else:

@@ -1,4 +1,4 @@
-"""``herd bench sampler``: the learning code's commands."""
+"""``herd train-expert``, ``herd evaluate`` and ``herd bench sampler``: the learning code's commands."""
 from __future__ import annotations
 
 import argparse
@@ -51,7 +51,81 @@ def _bench_sampler(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train_expert(args: argparse.Namespace) -> int:
+    import shlex
+    import sys
+
+    from herd_robosuite.cli import emit
+    from herd_robosuite.expert import evaluate, ship_expert, train_expert
+
+    run_dir = args.run_dir or f"runs/expert/{args.scene}/{args.curriculum}-seed{args.seed}"
+    summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target,
+                           iterations=args.iterations, episodes=args.episodes, seed=args.seed,
+                           step_size=args.step_size, workers=args.workers, backend=args.backend, resume=args.resume,
+                           progress=not args.json)
+    if args.evaluate or args.ship:
+        summary["evaluation"] = evaluate(args.scene, summary["policy"], target=args.target,
+                                         episodes=args.evaluate or 50, workers=args.workers)
+    if args.ship:
+        command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        summary["shipped"] = str(ship_expert(run_dir, args.scene, command, summary["evaluation"], summary))
+    emit(summary, args.json)
+    return 0
+
+
+def _evaluate(args: argparse.Namespace) -> int:
+    from herd_robosuite.cli import emit
+    from herd_robosuite.expert import evaluate
+    from herd_robosuite.models.space import load_space
+
+    alpha = 0.0
+    if args.alpha is not None:
+        values = [float(v) for v in args.alpha.split(",")]
+        alpha = values[0] if len(values) == 1 else tuple(load_space(args.target).validate(values))
+    result = evaluate(args.scene, args.policy, robot=args.robot, target=args.target, alpha=alpha,
+                      episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic, workers=args.workers)
+    emit(result, args.json)
+    return 0
+
+
 def register(subparsers) -> None:
+    from herd_robosuite.expert import CURRICULA
+    from herd_robosuite.learning.hand_task import HAND, HERD, STOCK_ROBOTS
+
+    tr = subparsers.add_parser("train-expert", help="train the expert on the hand (NPG + reverse curriculum from the demo)")
+    tr.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
+    tr.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"), help="whose alpha = 0 robot (default sawyer)")
+    tr.add_argument("--curriculum", default="reverse", choices=CURRICULA,
+                    help="'reverse' (default) or 'scratch': every episode from the demo's initial state")
+    tr.add_argument("--iterations", type=int, default=300, help="NPG iterations (default 300)")
+    tr.add_argument("--episodes", type=int, default=12, help="episodes per iteration (default 12, HERD Table 3)")
+    tr.add_argument("--step-size", type=float, default=1e-4, help="NPG normalised step size (default 1e-4, Table 3)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--workers", type=int, default=None, help="rollout worker processes (default: the cores)")
+    tr.add_argument("--backend", default="process", choices=("process", "ray"))
+    tr.add_argument("--run-dir", help="checkpoint/log folder (default runs/expert/SCENE/CURRICULUM-seedSEED)")
+    tr.add_argument("--resume", action="store_true", help="continue the run in --run-dir")
+    tr.add_argument("--evaluate", type=int, default=0, metavar="N",
+                    help="afterwards, evaluate N episodes from the demo's initial state")
+    tr.add_argument("--ship", action="store_true",
+                    help="evaluate (50 episodes unless --evaluate) and install the policy as the scene's expert")
+    tr.add_argument("--json", action="store_true", help="one JSON line (and no progress bar)")
+    tr.set_defaults(func=_train_expert)
+
+    ev = subparsers.add_parser("evaluate", help="success of a policy on a scene's task, any robot at any alpha")
+    ev.add_argument("--policy", help="saved policy (.safetensors); default: the scene's shipped expert")
+    ev.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
+    ev.add_argument("--robot", default=HAND, choices=(HAND, HERD) + STOCK_ROBOTS,
+                    help=f"'{HAND}' (alpha = 0 robot, default), '{HERD}' (with --alpha) or a stock robot")
+    ev.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
+    ev.add_argument("--alpha", help="with --robot herd: one value for every parameter, or D comma-separated values")
+    ev.add_argument("--episodes", type=int, default=50)
+    ev.add_argument("--seed", type=int, default=12345)
+    ev.add_argument("--stochastic", action="store_true", help="sample actions instead of the policy's mean")
+    ev.add_argument("--workers", type=int, default=None)
+    ev.add_argument("--json", action="store_true")
+    ev.set_defaults(func=_evaluate)
+
     parser = add_bench_target("sampler", "sampler throughput: policy in the loop vs random actions, N workers vs one process",
                               _bench_sampler)
     parser.add_argument("--env", default="lift",

@@ -1,0 +1,109 @@
+"""Training and evaluating the expert on the hand: what ``herd train-expert`` and ``herd evaluate`` run.
+
+The expert of a scene is an NPG policy trained on the α = 0 robot (the hand)
+with the reverse curriculum along the scene's retargeted demonstration (HERD
+supplementary C.2, Table 3). The from-scratch baseline is the same NPG with the
+same budget whose episodes all start from the demonstration's initial state
+(``curriculum="scratch"``): the curriculum's benefit is then the ratio of the
+two runs' success from that state.
+
+Shipped experts live in ``herd_robosuite/tasks/data/experts/<scene>/``:
+``policy.safetensors``, ``expert.json`` (command, seed, wall time, evaluation)
+and the run's ``progress.csv`` / ``learning_curve.png``.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from herd_robosuite.learning.hand_task import HAND, HandTaskFactory
+from herd_robosuite.tasks.scenes import DEMO_ROOT
+
+EXPERT_ROOT = DEMO_ROOT.parent / "experts"
+CURRICULA = ("reverse", "scratch")
+# Reverse-curriculum settings (threshold q of HERD Table 3; the stage step and
+# window are ours: the demonstrations have 75 frames at 25 fps).
+CURRICULUM_THRESHOLD = 0.667
+CURRICULUM_STEP = 3
+CURRICULUM_WINDOW = 2
+
+
+def expert_dir(scene: str) -> Path:
+    return EXPERT_ROOT / scene
+
+
+def shipped_expert(scene: str) -> Path | None:
+    """The shipped expert policy of ``scene``, or None."""
+    path = expert_dir(scene) / "policy.safetensors"
+    return path if path.is_file() else None
+
+
+def curriculum_settings(kind: str, n_frames: int) -> dict:
+    """``TrainConfig.curriculum`` for ``kind``: the reverse curriculum, or every start at frame 0."""
+    if kind == "reverse":
+        return dict(threshold=CURRICULUM_THRESHOLD, step=CURRICULUM_STEP, window=CURRICULUM_WINDOW, initial_offset=1)
+    if kind == "scratch":
+        return dict(threshold=CURRICULUM_THRESHOLD, step=1, window=0, initial_offset=n_frames - 1)
+    raise ValueError(f"unknown curriculum {kind!r}; expected one of {CURRICULA}")
+
+
+def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", target: str = "sawyer",
+                 iterations: int = 300, episodes: int = 12, seed: int = 0, step_size: float = 1e-4,
+                 workers: int | None = None, backend: str = "process", resume: bool = False,
+                 progress: bool = True) -> dict:
+    """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`)."""
+    from herd_robosuite.learning.train import TrainConfig, describe_result, train
+
+    factory = HandTaskFactory(scene=scene, robot=HAND, target=target)
+    probe = factory()
+    n_frames = probe.num_demo_frames
+    probe.close()
+    config = TrainConfig(env_factory=factory, run_dir=run_dir, n_iterations=iterations,
+                         episodes_per_iteration=episodes, seed=seed, step_size=step_size,
+                         demonstration=list(range(n_frames)), curriculum=curriculum_settings(curriculum, n_frames),
+                         n_workers=workers, backend=backend, resume=resume, progress=progress)
+    result = train(config)
+    out = describe_result(result)
+    out.update(scene=scene, target=target, curriculum=curriculum, seed=seed)
+    return out
+
+
+def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target: str = "sawyer", alpha=0.0,
+             episodes: int = 50, seed: int = 12345, deterministic: bool = True, workers: int | None = None) -> dict:
+    """Success of ``policy`` (default: the scene's shipped expert) over ``episodes`` episodes.
+
+    Herd robots start at the demonstration's initial state (frame 0); stock
+    robots, which have no hand joints to set, from the environment's reset
+    (the object at the same start pose).
+    """
+    from herd_robosuite.learning.evaluation import evaluate_policy
+
+    if policy is None:
+        found = shipped_expert(scene)
+        if found is None:
+            raise FileNotFoundError(f"scene {scene!r} has no shipped expert ({expert_dir(scene)}); pass --policy")
+        policy = str(found)
+    factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha)
+    start = 0 if robot in (HAND, "herd") else None
+    result = evaluate_policy(policy, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
+                             start_state=start, n_workers=workers)
+    result.update(policy=str(policy), scene=scene, robot=robot, target=target)
+    return result
+
+
+def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summary: dict) -> Path:
+    """Copy a finished run's policy, log and curve into the package as ``scene``'s expert."""
+    run = Path(run_dir)
+    out = expert_dir(scene)
+    out.mkdir(parents=True, exist_ok=True)
+    for name in ("policy.safetensors", "progress.csv", "learning_curve.png"):
+        if (run / name).is_file():
+            shutil.copy2(run / name, out / name)
+    meta = {"scene": scene, "command": command, "seed": summary.get("seed"), "iterations": summary.get("iterations"),
+            "wall_time_s": summary.get("wall_time_s"), "curriculum": summary.get("curriculum"),
+            "target": summary.get("target"), "evaluation": evaluation}
+    tmp = out / "expert.json.tmp"
+    tmp.write_text(json.dumps(meta, indent=2) + "\n")
+    tmp.replace(out / "expert.json")
+    return out
