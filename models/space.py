@@ -67,11 +67,13 @@ class ParameterSpace:
                 f"alpha for target {self.target!r} must have {self.dim} values (one per parameter of "
                 f"{SPACES_DIR / (self.target + '.yaml')}), got shape {arr.shape}"
             )
-        for i, value in enumerate(arr):
+        bad = ~(np.isfinite(arr) & (arr >= 0.0) & (arr <= 1.0))
+        if bad.any():  # checked at once (this runs on every in-place update); named one by one
+            i = int(np.flatnonzero(bad)[0])
+            value = arr[i]
             if not np.isfinite(value):
                 raise ValueError(f"alpha[{i}] ({self.names[i]}) is {value}; it must be a finite number in [0, 1]")
-            if value < 0.0 or value > 1.0:
-                raise ValueError(f"alpha[{i}] ({self.names[i]}) = {value} lies outside [0, 1]")
+            raise ValueError(f"alpha[{i}] ({self.names[i]}) = {value} lies outside [0, 1]")
         return arr
 
     def alpha_of(self, values: dict[str, float], default: float = 0.0) -> np.ndarray:
