@@ -152,3 +152,29 @@ def test_random_alphas_simulate(target):
 def test_full_stability_sweep(target):
     """Every parameter group on a 5-point grid and 200 random alphas, 200 random-action steps each."""
     assert stability_sweep(target, random_alphas=200, steps=200) == []
+
+
+@pytest.mark.parametrize("target", ["sawyer", "jaco"])
+@pytest.mark.parametrize("alpha", [0.0, 1.0])
+def test_hand_never_collides_with_its_arm_or_itself_outside_explicit_pairs(target, alpha):
+    """Every (hand geom, arm geom) pair able to collide by its bits is excluded; hand-hand pairs are not by bits."""
+    env = make_env("Lift", target, alpha)
+    model = env.sim.model._model
+    names = [model.body(b).name for b in range(model.nbody)]
+    hand = {b for b, n in enumerate(names) if n.startswith("gripper0_")}
+    arm = {b for b, n in enumerate(names) if n.startswith("robot0_") and "confinement" not in n}
+    excluded = {int(s) for s in model.exclude_signature}
+
+    def can_collide(g1, g2):
+        return bool(model.geom_contype[g1] & model.geom_conaffinity[g2] or model.geom_contype[g2] & model.geom_conaffinity[g1])
+
+    hand_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in hand]
+    arm_geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] in arm]
+    assert len(hand_geoms) > 30 and len(arm_geoms) > 10
+    for g1 in hand_geoms:
+        for g2 in arm_geoms:
+            b1, b2 = sorted((int(model.geom_bodyid[g1]), int(model.geom_bodyid[g2])))
+            assert not can_collide(g1, g2) or (b1 << 16) + b2 in excluded, (model.geom(g1).name, model.geom(g2).name)
+        for g2 in hand_geoms:
+            assert not can_collide(g1, g2), (model.geom(g1).name, model.geom(g2).name)
+    env.close()
