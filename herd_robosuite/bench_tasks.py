@@ -21,29 +21,32 @@ import time
 import numpy as np
 
 REPLAY_SQUEEZE = 0.3  # rad of extra flexion on the finger servos once the demo has closed the hand
+# Joints that flex towards positive angles: the fingers' proximal, middle and distal, the thumb's two.
+REPLAY_FLEXION = tuple(f"{f}J{j}" for f in ("FF", "MF", "RF", "LF") for j in (2, 1, 0)) + ("THJ3", "THJ1")
 
 
 def replay_demo(env, squeeze: float = REPLAY_SQUEEZE) -> dict:
     """Replay ``env``'s demonstration as servo targets from its first state; returns the episode's outcome.
 
     Demo frames are taken at the control rate (frame = round(step · fps / control_freq)),
-    the last one is held to the horizon. After the frame where the demo's hand stops
-    closing, the finger flexion targets are pushed ``squeeze`` rad further so the
-    fingers press on the object instead of merely touching it.
+    the last one is held to the horizon. The demo's states are where the hand's joints
+    *were*; servo targets there would exert no force on the object, so the finger and
+    thumb flexion targets are pushed up to ``squeeze`` rad further, in proportion to how
+    far the demo's hand has closed by then (mean flexion, 0 at the first frame, 1 at its
+    largest), so the fingers press on the object as the demo's did.
     """
     from herd_robosuite.handscene import QPOS_NAMES
 
     states = env.states
-    flex = np.array([n[:2] in ("FF", "MF", "RF", "LF", "TH") and n[-1] in "012" and n != "THJ2" for n in QPOS_NAMES])
-    closing = np.abs(np.diff(states.hand_qpos[:, 6:], axis=0)).sum(1)
-    closed_at = int(np.flatnonzero(closing > 1e-6).max()) + 1 if np.any(closing > 1e-6) else 0
+    flex = np.isin(QPOS_NAMES, REPLAY_FLEXION)
+    closure = states.hand_qpos[:, flex].mean(1) - states.hand_qpos[0, flex].mean()
+    closure = np.clip(closure / max(float(closure.max()), 1e-9), 0.0, 1.0)
     env.reset_to_state(0)
     lift = 0.0
     for k in range(env.horizon):
         t = min(int(round(k * states.fps / env.control_freq)), states.num_frames - 1)
         target = states.hand_qpos[t].copy()
-        if t >= closed_at:
-            target[flex] += squeeze
+        target[flex] += squeeze * closure[t]
         env.step(env.hand_action(target))
         lift = max(lift, float(env.sim.data.body_xpos[env.object_body_id][2] - env.object_start_pos[2]))
     return {"success": env.episode_success, "success_steps": env.success_steps, "max_lift_m": round(lift, 4)}

@@ -106,8 +106,10 @@ def scene_names() -> list[str]:
     return [s.name for s in list_scenes()]
 
 
-def get_scene(name_or_path: str | Path) -> Scene:
-    """An embedded scene by name (e.g. ``008_pudding_box_synthetic``) or a DexYCB sequence folder."""
+def get_scene(name_or_path: str | Path | Scene) -> Scene:
+    """An embedded scene by name (e.g. ``008_pudding_box_synthetic``) or a DexYCB sequence folder (a ``Scene`` as is)."""
+    if isinstance(name_or_path, Scene):
+        return name_or_path
     for scene in list_scenes():
         if scene.name == str(name_or_path):
             return scene

@@ -4,17 +4,25 @@ This is *not* human data. It exists so the whole pipeline (loader ->
 retargeting -> task) runs on a fresh machine without the dataset, and so the
 retargeting can be scored against known true states. For one embedded object:
 
-1. **Grasp** (kinematic, MuJoCo distances): the hand as the alpha = 0 robots
-   hold it (forearm vertical, fingers down, palm facing +y), is placed with its
-   knuckle line just outside the object's near (-y) edge and lowered until its nearest collision geom is
-   ``clearance`` above the object; then each finger closes joint by joint
-   (proximal, middle, distal flexion) until it comes within ``clearance`` of the
-   object or the table, and the thumb (several opposition angles tried) the
-   same way. The true grasp therefore touches but does not penetrate.
-2. **Trajectory** (elbow and hand joints, min-jerk blends): move forward above
-   the object, descend, close the fingers, lift 0.12 m while moving sideways
-   and turning 0.25 rad about the vertical, hold. The object follows the palm
-   rigidly from the end of the closing phase.
+1. **Placement** (kinematics): the hand as the alpha = 0 robots carry it (mount
+   turned so the forearm is vertical), turned palm down by the elbow hinge and
+   the wrist (``herd_robosuite.scripted_grasp.PALM_DOWN``), fingers open and
+   pointing to -y of the table frame; the object rests on the table in its
+   ``Placement`` orientation with its near (-y) face ``y_gap`` from the finger
+   knuckles and ``x_offset`` along x, and the mount is lowered until the hand
+   is ``clearance`` above the object (at the grasp height), then raised by the
+   approach (``scripted_grasp.DESCENT``): the first frame.
+2. **Simulated grasp**: the α = 0 Sawyer-mounted hand in ``HerdDexYCB``'s own
+   physics, with the table frame placed from this mount pose as the task does,
+   starts at the first frame and plays the servo targets of
+   ``scripted_grasp.grasp_plan`` open loop (descend, close past contact, lift
+   ``scripted_grasp.LIFT``, hold); the hand joints and the object pose are
+   recorded after every control step (20 Hz) and resampled to the demo's fps
+   (linear; object rotation by slerp). Hand and object states are therefore
+   what physics did: the object's last pose (the task's goal) is one the hand
+   reached by grasping it, and the object is never moved kinematically. A
+   grasp that lifts the object less than ``MIN_LIFT`` is an error (its goal
+   would lie within the task's position tolerance of the start).
 3. **Observations**: the hand's 21 MANO-order points (wrist, thumb and finger
    joints, tips; ``handscene.MANO_FROM_ADROIT``) seen by two virtual cameras,
    each adding its own i.i.d. Gaussian noise per coordinate in its frame and
@@ -30,13 +38,14 @@ saved beside the sequence as a state trajectory (``true_states.npz``, frame
 """
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
+from herd_robosuite import scripted_grasp
 from herd_robosuite.dexycb.schema import write_sequence, ycb_id_of_class
 from herd_robosuite.handscene import QPOS_NAMES, HandScene
 from herd_robosuite.state_trajectory import StateTrajectory
@@ -48,21 +57,37 @@ SERIALS = ("900000000000", "900000000001")  # virtual cameras; DexYCB serials ar
 EXTRINSICS_ID = "synthetic"
 MANO_CALIB = "synthetic"
 TRUE_STATES = "true_states.npz"
-# The hand as the alpha = 0 herd robots carry it (``PALM_HOME_QUAT``): forearm vertical, fingers pointing
-# down, palm facing +y of the table frame: Adroit's forearm frame turned 180 deg about x. The mount's
-# slides are then ARTx = table +x, ARTy = table -y, ARTz = table -z (down).
+# The hand as the alpha = 0 herd robots carry it (``PALM_HOME_QUAT``): at elbow joints 0 the forearm is
+# vertical, fingers pointing down, palm facing +y of the table frame: Adroit's forearm frame turned 180 deg
+# about x. The mount's slides are then ARTx = table +x, ARTy = table -y, ARTz = table -z (down).
 MOUNT_ROTATION = Rotation.from_euler("x", np.pi)
-START_HEIGHT = 0.2  # m of the knuckles above the object's top before lowering (fingers are ~0.1 m long)
-HEIGHT_JOINT = 2  # index of the elbow slide that moves the hand vertically (ARTz, + is down)
-FINGER_CHAINS = {
-    "ff": (("FFJ2", "FFJ1", "FFJ0"), ("C_ffproximal", "C_ffmiddle", "C_ffdistal")),
-    "mf": (("MFJ2", "MFJ1", "MFJ0"), ("C_mfproximal", "C_mfmiddle", "C_mfdistal")),
-    "rf": (("RFJ2", "RFJ1", "RFJ0"), ("C_rfproximal", "C_rfmiddle", "C_rfdistal")),
-    "lf": (("LFJ2", "LFJ1", "LFJ0"), ("C_lfproximal", "C_lfmiddle", "C_lfdistal")),
-}
-THUMB_CHAIN = (("THJ3", "THJ1", "THJ0"), ("C_thproximal", "C_thmiddle", "C_thdistal"))
-THUMB_OPPOSITIONS = (0.0, 0.35, 0.7, 1.0)  # THJ4 values tried (rad)
+GRASP_HEIGHT = 0.25  # ARTz (m, + is down) of the elbow at the grasp; the lift ends at GRASP_HEIGHT - LIFT
 KNUCKLES = ("ffknuckle", "mfknuckle", "rfknuckle", "lfknuckle")
+MIN_LIFT = 0.05  # m: the task's position tolerance; a demo whose object rises less is refused
+ON_EDGE = (np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0)  # wxyz: 90 deg about x, the box's y and z swapped
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where the object stands under the palm-down hand (found by physics sweeps, 2026-12-13).
+
+    ``quat_wxyz``: resting orientation (the flat boxes stand on a long edge, ``ON_EDGE``, so the grasp
+    closes across their 2.8-3.5 cm thickness); ``x_offset``: object centre along x from the knuckles'
+    mean (m); ``y_gap``: the near (-y) face's y minus the knuckles' mean y (m; < 0: under the fingers).
+    """
+
+    quat_wxyz: tuple = (1.0, 0.0, 0.0, 0.0)
+    x_offset: float = 0.0
+    y_gap: float = -0.005
+
+
+PLACEMENTS = {
+    "005_tomato_soup_can": Placement(),
+    "008_pudding_box": Placement(quat_wxyz=ON_EDGE),
+    "009_gelatin_box": Placement(quat_wxyz=ON_EDGE),
+    "010_potted_meat_can": Placement(x_offset=-0.01, y_gap=-0.01),
+    "061_foam_brick": Placement(x_offset=0.03),
+}
 
 
 @dataclass(frozen=True)
@@ -77,188 +102,106 @@ class NoiseModel:
 
 @dataclass(frozen=True)
 class Timing:
-    """Phase lengths in frames (DexYCB-like 25 frames per second)."""
+    """Frame rate of the demo (DexYCB-like 25 fps) and the grasp's phases in control steps (20 Hz)."""
 
     fps: float = 25.0
-    approach: int = 25  # forward above the object, then down
-    close: int = 15
-    lift: int = 30
-    hold: int = 5
+    phases: dict = field(default_factory=lambda: dict(scripted_grasp.PHASES))
 
     @property
-    def total(self) -> int:
-        return self.approach + self.close + self.lift + self.hold
+    def steps(self) -> int:
+        return int(sum(self.phases.values()))
 
-
-@dataclass(frozen=True)
-class Motion:
-    """Elbow joint positions (ARTx, ARTy, ARTz, ARRx, ARRy, ARRz) of the key poses."""
-
-    grasp: tuple = (0.0, 0.10, 0.15, 0.0, 0.0, 0.0)
-    above: tuple = (0.0, 0.16, 0.07, 0.0, 0.0, 0.0)  # start: 6 cm back (-y), 8 cm higher
-    goal: tuple = (-0.08, 0.10, 0.03, 0.0, 0.0, 0.25)  # lifted 0.12 m, moved, turned about the vertical
-    clearance: float = 0.0015  # m between the closed hand and the object/table
-    knuckle_inset: float = -0.012  # knuckle line this far inside the object's near (-y) edge (m; < 0: outside)
+    def frames(self, control_freq: float = 20.0) -> int:
+        return int(np.floor(self.steps / control_freq * self.fps + 1e-9)) + 1
 
 
 def scene_name(ycb_class: str) -> str:
     return f"{ycb_class}_synthetic"
 
 
-def _min_jerk(s: np.ndarray) -> np.ndarray:
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
+def _wxyz(rot: Rotation) -> np.ndarray:
+    x, y, z, w = rot.as_quat()
+    return np.array([w, x, y, z])
 
 
-def _geom_ids(model, names):
-    return [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, n) for n in names]
+class GraspScene:
+    """The placement (module docstring, step 1) of one embedded object; its hand scene for kinematics."""
 
-
-class GraspPlanner:
-    """Kinematic grasp synthesis for one embedded object (see the module docstring)."""
-
-    def __init__(self, ycb_class: str, motion: Motion = Motion()):
+    def __init__(self, ycb_class: str, placement: Placement | None = None, clearance: float = 0.005):
+        self.ycb_class = ycb_class
         self.spec = embedded_spec(ycb_class)
-        self.motion = motion
+        self.placement = placement or PLACEMENTS.get(ycb_class, Placement())
         self.mesh = primitive_mesh(ycb_class)
-        self.object_pos = np.array([0.0, 0.0, self.spec.half_extents[2]])  # resting on the table
-        self.object_quat = np.array([1.0, 0.0, 0.0, 0.0])
-        x, y, z, w = MOUNT_ROTATION.as_quat()
-        self.mount_quat = np.array([w, x, y, z])
+        self.mount_quat = _wxyz(MOUNT_ROTATION)
+        self.object_quat = np.asarray(self.placement.quat_wxyz, dtype=float)
+        rot = Rotation.from_quat(np.r_[self.object_quat[1:], self.object_quat[0]]).as_matrix()
+        half = np.abs(rot) @ np.asarray(self.spec.half_extents)  # axis-aligned half extents as it rests
+        self.object_pos = np.array([0.0, 0.0, half[2]])  # resting on the table, at the table origin
         self.scene = HandScene(self.mesh, mount_quat=self.mount_quat, table_height=0.0)
-        self.scene.set_object_pose(self.object_pos, self.object_quat)
-        self._index = {n: i for i, n in enumerate(QPOS_NAMES)}
-
-    def qpos(self, elbow, hand=None) -> np.ndarray:
-        q = np.zeros(len(QPOS_NAMES))
-        q[:6] = elbow
-        if hand is not None:
-            q[6:] = hand
-        return q
-
-    def distance(self, q, geoms) -> float:
-        """Smallest signed distance of ``geoms`` to the object and the table at ``q``."""
         s = self.scene
-        s.set_qpos(q)
-        return min(
-            mujoco.mj_geomDistance(s.model, s.data, g, other, 0.3, None)
-            for g in geoms for other in (s.object_geom, s.table_geom)
-        )
-
-    def place_hand(self) -> None:
-        """Mount position: knuckles beside the near edge, hand lowered until within ``clearance`` of object or table."""
-        s, m = self.scene, self.motion
+        grasp_q = scripted_grasp.open_hand([0.0, 0.0, GRASP_HEIGHT])
         s.set_mount(np.zeros(3), self.mount_quat)
-        q = self.qpos(m.grasp)
-        s.set_qpos(q)
+        s.set_qpos(grasp_q)
         knuckles = s.body_positions(KNUCKLES).mean(0)
-        target = np.array([self.object_pos[0], self.object_pos[1] - self.spec.half_extents[1] + m.knuckle_inset,
-                           2 * self.spec.half_extents[2] + START_HEIGHT])
-        base = target - knuckles
-        hand = [int(g) for g in s.hand_geoms]
-        lo, hi = 0.0, START_HEIGHT  # how far below the start height
-        for _ in range(30):
+        # the object centre relative to the mount, then the mount relative to the object at the table origin
+        centre = knuckles[:2] + [self.placement.x_offset, self.placement.y_gap + half[1]]
+        above = 0.2  # m: start with the knuckles this far above the object's top, then lower
+        base = np.r_[-centre, 2 * half[2] + above - knuckles[2]]
+        s.set_object_pose(self.object_pos, self.object_quat)
+        lo, hi = 0.0, above  # how far below the start: the lowest at which the hand is still clearance away
+        for _ in range(40):
             mid = (lo + hi) / 2
             s.set_mount(base - [0, 0, mid], self.mount_quat)
-            if self.distance(q, hand) > m.clearance:
+            s.set_qpos(grasp_q)
+            if self._distance() > clearance:
                 lo = mid
             else:
                 hi = mid
-        s.set_mount(base - [0, 0, lo], self.mount_quat)
+        self.mount_pos = base - [0, 0, lo]
+        s.set_mount(self.mount_pos, self.mount_quat)
+        self.start_qpos = grasp_q.copy()
+        self.start_qpos[scripted_grasp.HEIGHT] -= scripted_grasp.DESCENT
 
-    def close_chain(self, q, joints, geoms, step=0.01, flex_positive=True) -> np.ndarray:
-        """Move each joint of a finger in turn until the finger is within ``clearance`` (or at its limit).
+    def _distance(self) -> float:
+        s = self.scene
+        return min(mujoco.mj_geomDistance(s.model, s.data, int(g), s.object_geom, 0.5, None) for g in s.hand_geoms)
 
-        Fingers flex toward positive angles (Adroit's convention). For the thumb
-        (``flex_positive=False``) each joint moves the way that brings it nearer the object.
-        """
-        q = q.copy()
-        ids = _geom_ids(self.scene.model, geoms)
-        for joint in joints:
-            i = self._index[joint]
-            lo, hi = self.scene.qpos_range[i]
-            if flex_positive:
-                direction = 1.0
-            else:
-                now = self.distance(q, ids)
-                ahead = [self.distance(np.where(np.arange(len(q)) == i, np.clip(q[i] + d * step, lo, hi), q), ids) for d in (1.0, -1.0)]
-                if min(ahead) >= now:
-                    continue
-                direction = 1.0 if ahead[0] < ahead[1] else -1.0
-            limit = hi if direction > 0 else lo
-            while abs(limit - q[i]) > 1e-9:
-                trial = q.copy()
-                trial[i] = q[i] + direction * min(step, abs(limit - q[i]))
-                if self.distance(trial, ids) < self.motion.clearance:
-                    break
-                q = trial
-        return q
+    def placement_states(self, fps: float) -> StateTrajectory:
+        """A one-frame state trajectory (hand at the start, object at rest): what ``HerdDexYCB`` places from."""
+        return StateTrajectory(
+            hand_qpos=self.start_qpos[None], mount_pos=self.mount_pos, mount_quat_wxyz=self.mount_quat,
+            object_pos=self.object_pos[None], object_quat_wxyz=self.object_quat[None],
+            keypoints=np.zeros((1, 10, 3)), fps=fps, frame="table", world_to_frame=np.eye(4),
+            ycb_class=self.ycb_class, source="synthetic-placement",
+        )
 
-    def plan(self) -> tuple[np.ndarray, np.ndarray]:
-        """(open hand qpos, closed grasp qpos), both at the grasp elbow pose."""
-        self.place_hand()
-        open_q = self.qpos(self.motion.grasp)
-        closed = open_q.copy()
-        for joints, geoms in FINGER_CHAINS.values():
-            closed = self.close_chain(closed, joints, geoms)
-        thumb_ids = _geom_ids(self.scene.model, THUMB_CHAIN[1])
-        best = None
-        for opposition in THUMB_OPPOSITIONS:
-            trial = closed.copy()
-            trial[self._index["THJ4"]] = opposition
-            if self.distance(trial, thumb_ids) < self.motion.clearance:
-                continue
-            trial = self.close_chain(trial, *THUMB_CHAIN, flex_positive=False)
-            gap = self.distance(trial, thumb_ids)
-            if best is None or gap < best[0]:
-                best = (gap, trial)
-        if best is not None:
-            closed = best[1]
-            open_q[self._index["THJ4"]] = closed[self._index["THJ4"]]
-        return open_q, closed
+    def simulate(self, timing: Timing = Timing(), target: str = "sawyer") -> dict:
+        """Step 2 of the module docstring: the true states at ``timing.fps`` (table frame) and the grasp's outcome."""
+        from herd_robosuite.evolution import make_env
+        from herd_robosuite.tasks.scenes import DEMO_ROOT, Scene
 
-    def trajectory(self, timing: Timing = Timing()):
-        """True states: hand qpos [F, 30], object position [F, 3] and quaternion wxyz [F, 4]."""
-        open_q, closed = self.plan()
-        m = self.motion
-        above, grasp, goal = (self.qpos(e, open_q[6:]) for e in (m.above, m.grasp, m.goal))
-        over = grasp.copy()
-        over[HEIGHT_JOINT] = above[HEIGHT_JOINT]  # above the grasp pose, same height as the start
-        phases = [
-            (above, over, timing.approach - timing.approach // 2),
-            (over, grasp, timing.approach // 2),
-            (grasp, closed, timing.close),
-        ]
-        goal[6:] = closed[6:]
-        phases += [(closed, goal, timing.lift), (goal, goal, timing.hold)]
-        qs = [above[None]]
-        for start, end, n in phases:
-            s = _min_jerk(np.arange(1, n + 1) / n)[:, None]
-            qs.append(start + s * (end - start))
-        qs = np.concatenate(qs)[: timing.total]
-        grasped_at = timing.approach + timing.close
-        pos, quat = np.tile(self.object_pos, (len(qs), 1)), np.tile(self.object_quat, (len(qs), 1))
-        palm_grasp = self._palm_pose(qs[grasped_at - 1])
-        rel = np.linalg.inv(palm_grasp) @ _pose(self.object_pos, self.object_quat)
-        for t in range(grasped_at, len(qs)):
-            T = self._palm_pose(qs[t]) @ rel
-            pos[t] = T[:3, 3]
-            x, y, z, w = Rotation.from_matrix(T[:3, :3]).as_quat()
-            quat[t] = [w, x, y, z]
-        return qs, pos, quat
-
-    def _palm_pose(self, q) -> np.ndarray:
-        self.scene.set_qpos(q)
-        palm = mujoco.mj_name2id(self.scene.model, mujoco.mjtObj.mjOBJ_BODY, "palm")
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = self.scene.data.xmat[palm].reshape(3, 3), self.scene.data.xpos[palm]
-        return T
-
-
-def _pose(pos, quat_wxyz) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = Rotation.from_quat(np.r_[quat_wxyz[1:], quat_wxyz[0]]).as_matrix()
-    T[:3, 3] = pos
-    return T
+        name = scene_name(self.ycb_class)
+        scene = Scene(name, self.ycb_class, DEMO_ROOT / name, DEMO_ROOT / name, True)  # only its object is used
+        env = make_env("HerdDexYCB", target, 0.0, scene=scene, states=self.placement_states(timing.fps))
+        try:
+            env.reset_to_state(0)
+            plan = scripted_grasp.grasp_plan(self.start_qpos, phases=timing.phases)
+            run = scripted_grasp.run_plan(env, plan, record=True)
+            world_to_table = np.linalg.inv(env.table_to_world)
+            control_freq = float(env.control_freq)
+        finally:
+            env.close()
+        R, p = world_to_table[:3, :3], world_to_table[:3, 3]
+        t_sim = np.arange(len(run["hand_qpos"])) / control_freq
+        t = np.arange(timing.frames(control_freq)) / timing.fps
+        hand = np.stack([np.interp(t, t_sim, run["hand_qpos"][:, j]) for j in range(len(QPOS_NAMES))], axis=1)
+        pos = np.stack([np.interp(t, t_sim, run["object_pos"][:, j]) for j in range(3)], axis=1) @ R.T + p
+        rots = Rotation.from_matrix(R) * Rotation.from_quat(run["object_quat_wxyz"][:, [1, 2, 3, 0]])
+        quat = Slerp(t_sim, rots)(t).as_quat()[:, [3, 0, 1, 2]]
+        lift = float(pos[-1, 2] - pos[0, 2])
+        if lift < MIN_LIFT:
+            raise RuntimeError(f"{self.ycb_class}: the simulated grasp lifted the object {lift:.3f} m (< {MIN_LIFT} m)")
+        return {"hand_qpos": hand, "object_pos": pos, "object_quat_wxyz": quat, "max_lift_m": run["max_lift_m"]}
 
 
 def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
@@ -279,13 +222,14 @@ CAMERAS_IN_TABLE = (look_at((0.05, -0.55, 0.45), (0.0, 0.05, 0.08)), look_at((0.
 
 
 def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel = NoiseModel(),
-              timing: Timing = Timing(), motion: Motion = Motion()) -> dict:
+              timing: Timing = Timing(), placement: Placement | None = None) -> dict:
     """Write one synthetic scene under ``root`` (a DexYCB-style root); returns paths and summary figures."""
     root = Path(root)
     rng = np.random.default_rng(seed)
-    planner = GraspPlanner(ycb_class, motion)
-    qs, obj_pos, obj_quat = planner.trajectory(timing)
-    scene = planner.scene
+    grasp = GraspScene(ycb_class, placement)
+    sim = grasp.simulate(timing)
+    qs, obj_pos, obj_quat = sim["hand_qpos"], sim["object_pos"], sim["object_quat_wxyz"]
+    scene = grasp.scene
     mano, keypoints, penetration = [], [], []
     for t, q in enumerate(qs):
         scene.set_object_pose(obj_pos[t], obj_quat[t])
@@ -317,10 +261,12 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
         "synthetic": True,
         "generator": "scripts/make_synthetic_demos.py (herd_robosuite.dexycb.synthetic)",
         "seed": int(seed),
-        "description": "Adroit hand (not a human) grasping and lifting an embedded YCB primitive; "
-                       "MANO-order joints are the hand's own points, seen by two virtual cameras with noise.",
+        "description": "Adroit hand (not a human) grasping and lifting an embedded YCB primitive, simulated in "
+                       "HerdDexYCB's physics; MANO-order joints are the hand's own points, seen by two virtual "
+                       "cameras with noise.",
         "noise": asdict(noise),
         "timing": asdict(timing),
+        "placement": asdict(grasp.placement),
         "true_states": f"../{TRUE_STATES}",
     }
     seq_dir = write_sequence(
@@ -330,7 +276,7 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
     )
     model_dir = scene_root / "models" / ycb_class
     model_dir.mkdir(parents=True, exist_ok=True)
-    planner.mesh.export(model_dir / "textured_simple.obj")
+    grasp.mesh.export(model_dir / "textured_simple.obj")
     mount_pos, mount_quat = scene.mount
     truth = StateTrajectory(
         hand_qpos=qs, mount_pos=mount_pos, mount_quat_wxyz=mount_quat, object_pos=obj_pos, object_quat_wxyz=obj_quat,
@@ -341,7 +287,9 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
     return {
         "scene": name, "sequence_dir": str(seq_dir), "frames": F,
         "min_signed_distance_m": float(min(penetration)),
-        "object_lift_m": float(obj_pos[-1, 2] - obj_pos[0, 2]),
+        "object_lift_m": round(float(obj_pos[-1, 2] - obj_pos[0, 2]), 4),
+        "object_turn_deg": round(float(np.rad2deg((Rotation.from_quat(obj_quat[-1, [1, 2, 3, 0]])
+                                                   * Rotation.from_quat(obj_quat[0, [1, 2, 3, 0]]).inv()).magnitude())), 2),
     }
 
 
