@@ -6,11 +6,14 @@
   from the retargeted state trajectories that ``scripts/make_synthetic_demos.py``
   wrote with ``herd_robosuite.retarget`` (``--rerun-ik`` re-solves them here).
 - **Solvability**: :func:`replay_demo` replays the retargeted states open loop as
-  the hand's servo targets on the α = 0 robot; a scene counts when the episode
-  succeeds by ``HerdDexYCB``'s criterion. The issue also accepts a scripted
-  grasp: ``herd_robosuite.scripted_grasp`` runs on each scene too (key
-  ``scripted_grasp``), and ``replay_success_scenes`` counts the scenes where
-  either succeeds (``replay_success_by`` says which).
+  the hand's servo targets on the α = 0 robot (flexion pushed further as the demo's
+  hand closes, so the fingers press); a scene counts when the episode succeeds by
+  ``HerdDexYCB``'s criterion. The demonstrations are recorded from a simulated grasp
+  (``herd_robosuite.dexycb.synthetic``), so their goal is reachable by physics. The
+  issue also accepts a scripted grasp: ``herd_robosuite.scripted_grasp`` plays that
+  grasp's own servo targets from each scene's first state (key ``scripted_grasp``),
+  and ``replay_success_scenes`` counts the scenes where either succeeds
+  (``replay_success_by`` says which).
 - **Step throughput**: ``env.step`` per second of ``HerdDexYCB`` over stock
   ``Lift`` with the same robot and controller, same process, random actions.
 """

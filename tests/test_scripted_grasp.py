@@ -1,40 +1,31 @@
-"""The scripted, simulated grasp of the α = 0 hand (``herd_robosuite.scripted_grasp``)."""
+"""The simulated palm-down grasp of the α = 0 hand (``herd_robosuite.scripted_grasp``)."""
 import numpy as np
 import pytest
 
 import herd_robosuite  # noqa: F401
-from herd_robosuite.evolution import make_env
-from herd_robosuite.scripted_grasp import TILT, elbow_for, pinch_point, scripted_grasp
-
-SCENE = "061_foam_brick_synthetic"
+from herd_robosuite.handscene import QPOS_NAMES
+from herd_robosuite.scripted_grasp import CLOSED, DESCENT, HEIGHT, LIFT, PALM_DOWN, PHASES, grasp_plan, open_hand
 
 
-@pytest.fixture(scope="module")
-def env():
-    e = make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE)
-    e.reset()
-    yield e
-    e.close()
-
-
-def test_elbow_for_puts_the_pinch_point_on_target(env):
-    start = pinch_point(env, np.array([0.0, 0.1, 0.15, *TILT, 0.0]))
-    target = start + [0.03, -0.02, -0.05]
-    elbow = elbow_for(env, target)
-    assert np.allclose(elbow[3:5], TILT)
-    assert np.linalg.norm(pinch_point(env, elbow) - target) < 1e-3
-    # the tilt really moves the hand: the untilted pinch point is far from the tilted one
-    assert np.linalg.norm(pinch_point(env, np.array([0.0, 0.1, 0.15, 0, 0, 0])) - start) > 0.1
-
-
-def test_unreachable_scene_grasp_is_refused_with_the_pose(env):
-    # at the shipped scenes' placement the tilted grasp needs ARTy < 0 (finding in the module docstring)
-    with pytest.raises(ValueError, match="outside the joint range"):
-        scripted_grasp(env, steps=1)
+def test_grasp_plan_descends_closes_and_lifts():
+    start = open_hand([0.01, 0.0, 0.2])
+    assert all(start[QPOS_NAMES.index(n)] == v for n, v in PALM_DOWN.items())
+    plan = grasp_plan(start)
+    assert plan.shape == (sum(PHASES.values()), len(QPOS_NAMES))
+    assert np.array_equal(plan[0], start)
+    closed_at = PHASES["settle"] + PHASES["descend"] + PHASES["close"] - 1
+    assert plan[closed_at, HEIGHT] == pytest.approx(start[HEIGHT] + DESCENT)
+    assert all(plan[closed_at, QPOS_NAMES.index(n)] == pytest.approx(v) for n, v in CLOSED.items())
+    assert plan[-1, HEIGHT] == pytest.approx(start[HEIGHT] + DESCENT - LIFT)  # ARTz + is down
+    assert np.array_equal(plan[-1, :2], start[:2]) and np.array_equal(plan[-1, 3:6], start[3:6])
 
 
 @pytest.mark.slow
-def test_scripted_grasp_lifts_the_foam_brick_under_the_tilted_hand(env):
-    xy = pinch_point(env, np.array([0.0, 0.1, 0.15, *TILT, 0.0]))[:2]
-    result = scripted_grasp(env, steps=170, object_xy=xy)
-    assert result["max_lift_m"] > 0.08, result
+def test_scripted_grasp_lifts_the_gelatin_box_to_the_goal():
+    from herd_robosuite.evolution import make_env
+    from herd_robosuite.scripted_grasp import scripted_grasp
+
+    env = make_env("HerdDexYCB", "sawyer", 0.0, scene="009_gelatin_box_synthetic")
+    result = scripted_grasp(env)
+    env.close()
+    assert result["max_lift_m"] > 0.08 and result["success"], result

@@ -1,4 +1,4 @@
-"""Synthetic demonstrations: DexYCB layout the loader reads, true states that touch but do not penetrate."""
+"""Synthetic demonstrations: DexYCB layout the loader reads, true states from a simulated grasp that lifts."""
 import json
 import subprocess
 import sys
@@ -7,20 +7,19 @@ import numpy as np
 import pytest
 
 from herd_robosuite.dexycb import load_sequence
-from herd_robosuite.dexycb.synthetic import NoiseModel, Timing, make_demo
+from herd_robosuite.dexycb.synthetic import MIN_LIFT, NoiseModel, Placement, Timing, make_demo
 from herd_robosuite.handscene import HandScene
 from herd_robosuite.penetration import PenetrationMeter
 from herd_robosuite.state_trajectory import load_state_trajectory
 from herd_robosuite.tasks.objects import EMBEDDED_YCB, primitive_mesh
 from herd_robosuite.tasks.scenes import get_scene, list_scenes
 
-SHORT = Timing(approach=6, close=4, lift=6, hold=2)
 
 
 def test_generated_demo_loads_with_its_noise_model(tmp_path):
     noise = NoiseModel(joint_sigma_m=0.003, camera_dropout=0.2)
-    info = make_demo(tmp_path, "009_gelatin_box", seed=3, noise=noise, timing=SHORT)
-    assert info["frames"] == SHORT.total and info["min_signed_distance_m"] >= 0.0
+    info = make_demo(tmp_path, "009_gelatin_box", seed=3, noise=noise)
+    assert info["frames"] == Timing().frames() and info["min_signed_distance_m"] > -0.002
     seq = load_sequence(info["sequence_dir"])
     truth = load_state_trajectory(f"{info['sequence_dir']}/true_states.npz")
     assert seq.meta["synthetic"] is True and seq.meta["noise"]["joint_sigma_m"] == 0.003
@@ -35,23 +34,30 @@ def test_generated_demo_loads_with_its_noise_model(tmp_path):
     # Fused noise of 1-2 cameras at 3 mm per coordinate: mean 3-D error about 3-5 mm, never a bias of cm.
     assert 0.0015 < errors.mean() < 0.006
     assert np.abs(table.object_pos - truth.object_pos).max() < 0.006
-    assert truth.object_pos[-1, 2] - truth.object_pos[0, 2] == pytest.approx(0.12, abs=1e-6)
+    assert truth.object_pos[-1, 2] - truth.object_pos[0, 2] == pytest.approx(info["object_lift_m"], abs=1e-4) > MIN_LIFT
     assert (~seq.camera_valid).any()  # the dropout happened and the loader saw it
 
 
 @pytest.mark.parametrize("ycb_class", sorted(EMBEDDED_YCB))
-def test_true_grasp_touches_without_penetrating(ycb_class, tmp_path):
-    info = make_demo(tmp_path, ycb_class, seed=0, timing=SHORT)
+def test_true_grasp_is_physical_and_lifts(ycb_class, tmp_path):
+    """Simulated contacts: the true hand presses on the object (small penetration), closes, and lifts it."""
+    info = make_demo(tmp_path, ycb_class, seed=0)
     truth = load_state_trajectory(f"{info['sequence_dir']}/true_states.npz")
     scene = HandScene(primitive_mesh(ycb_class), truth.mount_pos, truth.mount_quat_wxyz)
     meter = PenetrationMeter(scene)
-    grasp = SHORT.approach + SHORT.close - 1
+    volumes = []
     for t in range(truth.num_frames):
         scene.set_object_pose(truth.object_pos[t], truth.object_quat_wxyz[t])
         scene.set_qpos(truth.hand_qpos[t])
-        assert meter.volume() == 0.0
-    assert info["min_signed_distance_m"] >= 0.0
-    assert truth.hand_qpos[grasp, 6:].any()  # the fingers closed
+        volumes.append(meter.volume())
+    assert np.mean(volumes) < 1e-6 and info["min_signed_distance_m"] > -0.003  # < 1 cm³ per frame, < 3 mm deep
+    assert truth.hand_qpos[-1, 6:].any() and not truth.hand_qpos[0, 8:].any()  # the fingers closed from open
+    assert info["object_lift_m"] > MIN_LIFT and truth.object_pos[0, 2] > 0
+
+
+def test_a_grasp_that_does_not_lift_is_refused(tmp_path):
+    with pytest.raises(RuntimeError, match="lifted the object"):
+        make_demo(tmp_path, "061_foam_brick", placement=Placement(x_offset=-0.02))  # the thumb misses it
 
 
 def test_shipped_scenes_are_registered():

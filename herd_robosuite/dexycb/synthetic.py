@@ -64,12 +64,12 @@ MOUNT_ROTATION = Rotation.from_euler("x", np.pi)
 GRASP_HEIGHT = 0.25  # ARTz (m, + is down) of the elbow at the grasp; the lift ends at GRASP_HEIGHT - LIFT
 KNUCKLES = ("ffknuckle", "mfknuckle", "rfknuckle", "lfknuckle")
 MIN_LIFT = 0.05  # m: the task's position tolerance; a demo whose object rises less is refused
-ON_EDGE = (np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0)  # wxyz: 90 deg about x, the box's y and z swapped
+ON_EDGE = (float(np.cos(np.pi / 4)), float(np.sin(np.pi / 4)), 0.0, 0.0)  # wxyz: 90 deg about x, the box's y and z swapped
 
 
 @dataclass(frozen=True)
 class Placement:
-    """Where the object stands under the palm-down hand (found by physics sweeps, 2026-12-13).
+    """Where the object stands under the palm-down hand (``scripts/probe_grasp_placement.py``, 2026-12-13).
 
     ``quat_wxyz``: resting orientation (the flat boxes stand on a long edge, ``ON_EDGE``, so the grasp
     closes across their 2.8-3.5 cm thickness); ``x_offset``: object centre along x from the knuckles'
@@ -83,10 +83,10 @@ class Placement:
 
 PLACEMENTS = {
     "005_tomato_soup_can": Placement(),
-    "008_pudding_box": Placement(quat_wxyz=ON_EDGE),
+    "008_pudding_box": Placement(quat_wxyz=ON_EDGE, x_offset=-0.01),
     "009_gelatin_box": Placement(quat_wxyz=ON_EDGE),
-    "010_potted_meat_can": Placement(x_offset=-0.01, y_gap=-0.01),
-    "061_foam_brick": Placement(x_offset=0.03),
+    "010_potted_meat_can": Placement(x_offset=-0.01),  # lifts here only, not 1 cm either side (probe)
+    "061_foam_brick": Placement(x_offset=0.02, y_gap=-0.015),
 }
 
 

@@ -1,7 +1,7 @@
 serials:
 - '900000000000'
 - '900000000001'
-num_frames: 75
+num_frames: 107
 extrinsics: synthetic
 ycb_ids:
 - 21
@@ -13,8 +13,9 @@ mano_calib:
 synthetic: true
 generator: scripts/make_synthetic_demos.py (herd_robosuite.dexycb.synthetic)
 seed: 4
-description: Adroit hand (not a human) grasping and lifting an embedded YCB primitive;
-  MANO-order joints are the hand's own points, seen by two virtual cameras with noise.
+description: Adroit hand (not a human) grasping and lifting an embedded YCB primitive,
+  simulated in HerdDexYCB's physics; MANO-order joints are the hand's own points,
+  seen by two virtual cameras with noise.
 noise:
   joint_sigma_m: 0.003
   camera_dropout: 0.05
@@ -22,8 +23,18 @@ noise:
   object_rot_sigma_deg: 0.5
 timing:
   fps: 25.0
-  approach: 25
-  close: 15
-  lift: 30
-  hold: 5
+  phases:
+    settle: 5
+    descend: 20
+    close: 20
+    lift: 30
+    hold: 10
+placement:
+  quat_wxyz:
+  - 1.0
+  - 0.0
+  - 0.0
+  - 0.0
+  x_offset: 0.02
+  y_gap: -0.015
 true_states: ../true_states.npz
