@@ -76,10 +76,11 @@ def ik_figures(rerun: bool = False) -> dict:
     for scene in list_scenes():
         truth = scene.load_states("true")
         if rerun:
-            from herd_robosuite.retarget import load_object_mesh, retarget_sequence
+            from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
 
             seq = scene.load_sequence()
-            traj = retarget_sequence(seq, load_object_mesh(seq.mesh_path)[0], progress=False)
+            config = RetargetConfig(mount_quat_wxyz=ROBOT_MOUNT_QUAT)  # as scripts/make_synthetic_demos.py
+            traj = retarget_sequence(seq, load_object_mesh(seq.mesh_path)[0], config, progress=False)
         else:
             traj = scene.load_states()
         e = np.linalg.norm(traj.keypoints - truth.keypoints, axis=2).mean(1)

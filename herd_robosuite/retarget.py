@@ -33,7 +33,10 @@ the previous frame's solution shifted by the palm's rigid motion between the
 frames. The first frame starts from a rigid (Kabsch) fit of the palm points
 (wrist and five knuckles). The forearm mount (the origin of the elbow joints,
 whose ranges are Adroit's) is chosen once per sequence from the rigid fits so
-that the whole trajectory's elbow slides sit inside their ranges.
+that the whole trajectory's elbow slides sit inside their ranges; its
+orientation is the fits' mean, or fixed (``RetargetConfig.mount_quat_wxyz``,
+e.g. ``ROBOT_MOUNT_QUAT``, the orientation ``HerdDexYCB`` requires), the mount
+position then coming from palm-stage fits (:meth:`Retargeter.place_mount`).
 """
 from __future__ import annotations
 
@@ -76,6 +79,14 @@ class RetargetConfig:
     refine_position: float = 0.006  # full-fit trust region (m) for the palm position after the palm stage
     refine_angle: float = 0.06  # full-fit trust region (rad) for the elbow hinges and wrist after the palm stage
     frame: str = "auto"  # "table" (AprilTag frame), "world", or "auto" (table when calibrated)
+    # Fixed orientation (w, x, y, z, in the retargeting frame) of the forearm mount, e.g. the robot's, which
+    # ``HerdDexYCB`` requires (``ROBOT_MOUNT_QUAT``); None: the mean of the palm fits (hinges near zero).
+    mount_quat_wxyz: tuple | None = None
+    mount_stride: int = 4  # with a fixed mount orientation: every this many frames a palm fit places the mount
+
+
+# The herd robots' forearm mount in a table frame (z up): forearm vertical, fingers down at zero joints.
+ROBOT_MOUNT_QUAT = (0.0, 1.0, 0.0, 0.0)
 
 
 def load_object_mesh(path) -> tuple[trimesh.Trimesh, str]:
@@ -247,6 +258,41 @@ class Retargeter:
         err, vol = self.cost_terms(q, targets, object_inv)
         return q, err, vol, int(result.nfev)
 
+    def place_mount(self, palm_all, fits, mount_quat):
+        """Mount position for a fixed mount orientation, and per-frame elbow slides.
+
+        With the mount's orientation fixed, the hand's turn is split between the elbow hinges and
+        the wrist (each within its range), so the forearm is not where a rigid palm fit puts it:
+        every ``mount_stride``-th frame the palm stage (:meth:`solve_palm`) fits the palm points with
+        the slides unbounded, the mount centres the slides those fits need in their ranges (as
+        :func:`choose_mount`), and the slides of the frames between are interpolated. Returns
+        (mount_pos, mount_quat, slides [F, 3], the first frame's palm-stage qpos).
+        """
+        mount_quat = np.asarray(mount_quat, float)
+        R_m = Rotation.from_quat(np.r_[mount_quat[1:], mount_quat[0]]).as_matrix()
+        self.scene.set_mount(np.zeros(3), mount_quat)
+        q = np.zeros(len(QPOS_NAMES))
+        hinges = Rotation.from_matrix(R_m.T @ fits[0][:3, :3]).as_euler("XYZ")
+        q[3:N_ELBOW] = np.clip(hinges, *self.scene.qpos_range[3:N_ELBOW].T)
+        q[:3] = R_m.T @ (fits[0][:3, :3] @ self.pivot_local + fits[0][:3, 3]) - elbow_rotation(q[3:N_ELBOW]) @ self.pivot_local
+        bounds = (self._slide_lo, self._slide_hi)
+        self._slide_lo, self._slide_hi = np.full(3, -np.inf), np.full(3, np.inf)
+        F = len(palm_all)
+        frames = sorted(set(range(0, F, max(1, int(self.config.mount_stride)))) | {F - 1})
+        solved = []
+        try:
+            for i, t in enumerate(frames):
+                q = self.solve_palm(palm_all[t], q, self.config.first_maxfev if i == 0 else self.config.palm_maxfev)
+                solved.append(q.copy())
+        finally:
+            self._slide_lo, self._slide_hi = bounds
+        u = np.array([s[:3] for s in solved])
+        centre = (u.min(0) + u.max(0)) / 2 - self.scene.qpos_range[:3].mean(1)
+        slides = np.stack([np.interp(np.arange(F), frames, u[:, j] - centre[j]) for j in range(3)], axis=1)
+        start = solved[0].copy()
+        start[:3] -= centre
+        return R_m @ centre, mount_quat, slides, start
+
     def run(self, human_joints, object_pos, object_quat_wxyz, progress: bool = False, mount=None):
         """Fit every frame. ``human_joints`` [F, 21, 3]; object pose [F, 3] / [F, 4] (wxyz).
 
@@ -256,7 +302,10 @@ class Retargeter:
         targets_all = human_joints[:, HUMAN_KEYPOINTS]
         palm_all = human_joints[:, HUMAN_PALM]
         fits = [kabsch(self._palm_local, frame[list(HUMAN_PALM)]) for frame in human_joints]
-        if mount is None:
+        palm_start = None
+        if mount is None and self.config.mount_quat_wxyz is not None:
+            mount_pos, mount_quat, slides, palm_start = self.place_mount(palm_all, fits, self.config.mount_quat_wxyz)
+        elif mount is None:
             mount_pos, mount_quat, slides = choose_mount(fits, self.scene, self.pivot_local)
         else:
             mount_pos, mount_quat = (np.asarray(m, float) for m in mount)
@@ -276,6 +325,8 @@ class Retargeter:
         R_m = Rotation.from_quat(np.r_[mount_quat[1:], mount_quat[0]]).as_matrix()
         q_prev[:3] = slides[0]
         q_prev[3:N_ELBOW] = Rotation.from_matrix(R_m.T @ fits[0][:3, :3]).as_euler("XYZ")
+        if palm_start is not None:
+            q_prev = palm_start
         for t in frames:
             start = time.perf_counter()
             q_init = q_prev.copy()

@@ -7,7 +7,8 @@
 Writes ``tasks/data/demos/<ycb_class>_synthetic/`` (see that folder's README and
 ``herd_robosuite.dexycb.synthetic``): the sequence in DexYCB's layout, the true
 states (``true_states.npz``) and, unless ``--no-retarget``, the IK result
-(``retargeted_states.npz``). Deterministic for a given seed.
+(``retargeted_states.npz``, the forearm mount fixed in the robots' orientation,
+``retarget.ROBOT_MOUNT_QUAT``). Deterministic for a given seed.
 """
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def main(argv=None) -> int:
     import herd_robosuite  # noqa: F401
     from herd_robosuite.dexycb.loader import load_sequence
     from herd_robosuite.dexycb.synthetic import make_demo, scene_name
-    from herd_robosuite.retarget import load_object_mesh, retarget_sequence
+    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
     from herd_robosuite.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
     from herd_robosuite.tasks.scenes import RETARGETED_STATES
@@ -52,7 +53,8 @@ def main(argv=None) -> int:
         if not args.no_retarget:
             seq = load_sequence(info["sequence_dir"])
             mesh, _ = load_object_mesh(seq.mesh_path)
-            traj = retarget_sequence(seq, mesh, progress=True)
+            # the mount held as the herd robots hold it, so HerdDexYCB can put the demo on the robot
+            traj = retarget_sequence(seq, mesh, RetargetConfig(mount_quat_wxyz=ROBOT_MOUNT_QUAT), progress=True)
             traj.save(Path(info["sequence_dir"]) / RETARGETED_STATES)
             truth = load_state_trajectory(Path(info["sequence_dir"]) / "true_states.npz")
             e = traj.extras
