@@ -9,7 +9,7 @@ and the object's pose. Every herd robot starts its palm at the same pose in the
 robot base frame (``PALM_HOME_POS/QUAT``), so its mount at elbow joints 0 has a
 fixed pose ``T_world_mount``; the table frame is put at
 ``T_world_table = T_world_mount · T_table_mount⁻¹`` and the table top at that
-height. With the demonstration's elbow and hand joints the α = 0 robot's hand
+height, centred under the table frame's origin. With the demonstration's elbow and hand joints the α = 0 robot's hand
 is then exactly where the demonstration's hand is, relative to the object.
 Stock robots (``Sawyer``, ``Jaco``, ``Panda``) get the same placement relative to
 their own base (computed with the α = 0 hand's forearm). A demonstration whose
@@ -210,7 +210,7 @@ class HerdDexYCB(ManipulationEnv):
         self.robots[0].robot_model.set_base_xpos(xpos)
         self.table_to_world = self._table_frame()
         R, p = self.table_to_world[:3, :3], self.table_to_world[:3, 3]
-        self.table_offset = np.array([0.0, 0.0, p[2]])
+        self.table_offset = p.copy()  # the table top centred under the table frame's origin (the AprilTag)
         arena = TableArena(table_full_size=self.table_full_size, table_friction=self.table_friction,
                            table_offset=self.table_offset)
         arena.set_origin([0, 0, 0])
