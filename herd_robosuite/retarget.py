@@ -14,6 +14,16 @@ For every frame, minimise over the hand's 30 joint positions (6 elbow + 24 hand)
   the forearm anywhere, so the 2 wrist joints are redundant for the palm pose;
   this keeps the forearm in line with the palm instead of drifting along that
   null space until an elbow slide hits its range;
+* ``w_joint * mean_j |m_j(q) - h_j|`` over the 11 other MANO joints (wrist,
+  thumb and finger PIP/DIP points, ``handscene.MANO_FROM_ADROIT``; DexYCB gives
+  all 21): an addition to C.1's 10 keypoints, which leave each finger's split
+  between proximal and distal flexion and the thumb's middle joints free — and a
+  replay of the states in physics depends on them (``herd bench tasks``);
+* ``w_abd * |finger abduction|^2`` (small): sideways finger spread is weakly
+  seen by the points of a closed hand and trades off against the elbow's null
+  space; this keeps it near neutral unless the points ask for it;
+* Adroit's coupling tendons (each finger's middle and distal flexion) as a
+  range penalty, as the simulated hand obeys them;
 * the smoothness term (small) breaks the ties the 10 keypoints leave (a finger's
   middle and distal flexion trade off at fixed tip) in favour of the previous
   frame; ``s`` is each variable's scale (0.1 m for positions, 1 rad for hinges).
@@ -44,6 +54,7 @@ import math
 import time
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 import trimesh
 from scipy.optimize import minimize
@@ -57,8 +68,10 @@ from herd_robosuite.penetration import M3_PER_CM3, PenetrationMeter
 from herd_robosuite.state_trajectory import StateTrajectory
 
 HUMAN_KEYPOINTS = tuple(MANO_TIPS) + tuple(MANO_KNUCKLES)  # same order as adroit.KEYPOINTS
+HUMAN_OTHER = tuple(i for i in range(len(MANO_JOINTS)) if i not in HUMAN_KEYPOINTS)  # wrist, PIPs, DIPs
 HUMAN_PALM = tuple(MANO_JOINTS.index(n) for n in ("wrist", "thumb_mcp", "index_mcp", "middle_mcp", "ring_mcp", "little_mcp"))
 N_ELBOW = len(adroit.ELBOW_JOINTS)
+ABDUCTION = [QPOS_NAMES.index(f"{f}J3") for f in ("FF", "MF", "RF", "LF")]
 SLIDE_SCALE = 0.1  # metres per optimisation unit for the elbow slides (hinges: 1 rad per unit)
 
 
@@ -69,6 +82,8 @@ class RetargetConfig:
     penetration_weight: float = 0.01  # metres of mean keypoint error that 1 cm^3 of intersection costs
     smooth_weight: float = 1e-4  # metres per squared scaled unit of change from the previous frame
     wrist_weight: float = 2e-3  # metres per rad^2 of wrist flexion/deviation (WRJ1, WRJ0)
+    abduction_weight: float = 0.02  # metres per rad^2 of finger abduction (FFJ3, MFJ3, RFJ3, LFJ3)
+    joint_weight: float = 1.0  # weight of the mean distance of the 11 other MANO joints (wrist, PIPs, DIPs)
     xtol: float = 1e-3  # Powell line-search tolerance, scaled units (0.1 mm / 1 mrad)
     ftol: float = 1e-2  # Powell relative cost tolerance
     maxfev: int = 2500  # evaluations per frame (full fit)
@@ -162,7 +177,35 @@ def elbow_rotation(hinges) -> np.ndarray:
     ])
 
 
-RANGE_PENALTY = 10.0  # metres of cost per metre a slide would have to leave its range
+RANGE_PENALTY = 10.0  # metres of cost per metre a slide (or a coupling tendon) would have to leave its range
+
+
+def _coupling_tendons(scene: HandScene):
+    """(A [T, 30], lo [T], hi [T]): the hand's limited fixed tendons that can bind, length = A @ qpos.
+
+    Adroit couples each finger's middle and distal flexion by such a tendon (``T_FFJ1c``: 0.00705 J0 -
+    0.00805 J1 within ±1 mm); the simulated hand obeys it, so the IK's states must too, or a replay's
+    servo targets fight the tendon. Tendons that cannot bind within the joint ranges are left out.
+    """
+    m = scene.model
+    column = {int(m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]): i for i, n in enumerate(QPOS_NAMES)}
+    rows, lo, hi = [], [], []
+    for t in range(m.ntendon):
+        if not m.tendon_limited[t]:
+            continue
+        row = np.zeros(len(QPOS_NAMES))
+        for k in range(m.tendon_adr[t], m.tendon_adr[t] + m.tendon_num[t]):
+            if m.wrap_type[k] != mujoco.mjtWrap.mjWRAP_JOINT:
+                break
+            row[column[int(m.jnt_qposadr[m.wrap_objid[k]])]] = m.wrap_prm[k]
+        else:
+            reach = np.where(row > 0, row * scene.qpos_range[:, 1], row * scene.qpos_range[:, 0])
+            reach_lo = np.where(row > 0, row * scene.qpos_range[:, 0], row * scene.qpos_range[:, 1])
+            if m.tendon_range[t, 0] > reach_lo.sum() or m.tendon_range[t, 1] < reach.sum():
+                rows.append(row)
+                lo.append(m.tendon_range[t, 0])
+                hi.append(m.tendon_range[t, 1])
+    return np.array(rows).reshape(-1, len(QPOS_NAMES)), np.array(lo), np.array(hi)
 
 
 class Retargeter:
@@ -178,6 +221,8 @@ class Retargeter:
         lo, hi = self.scene.qpos_range.T
         self._slide_lo, self._slide_hi = lo[:3].copy(), hi[:3].copy()
         self.bounds = [(None, None)] * 3 + [(l / s, h / s) for l, h, s in zip(lo[3:], hi[3:], self.scale[3:])]
+        self._tendon_matrix, self._tendon_lo, self._tendon_hi = _coupling_tendons(self.scene)
+        self.scene._points_other = [self.scene._points[i] for i in HUMAN_OTHER]
 
     # pivot coordinates <-> joint positions
     def to_qpos(self, x: np.ndarray) -> tuple[np.ndarray, float]:
@@ -193,6 +238,11 @@ class Retargeter:
         q = np.asarray(qpos, float).copy()
         q[:3] = q[:3] + elbow_rotation(q[3:N_ELBOW]) @ self.pivot_local
         return q / self.scale
+
+    def tendon_excess(self, qpos) -> float:
+        """How far (m) the hand's limited fixed tendons would have to leave their ranges at ``qpos``."""
+        length = self._tendon_matrix @ qpos
+        return float(np.maximum(length - self._tendon_hi, 0.0).sum() + np.maximum(self._tendon_lo - length, 0.0).sum())
 
     def cost_terms(self, qpos, targets, object_inv) -> tuple[float, float]:
         """(mean keypoint distance m, intersection volume m^3) at ``qpos``."""
@@ -227,20 +277,29 @@ class Retargeter:
         x_full[:n] = result.x
         return self.to_qpos(x_full)[0]
 
-    def solve_frame(self, targets, object_pos, object_quat_wxyz, q_init, q_prev, maxfev, trust=True):
+    def solve_frame(self, targets, object_pos, object_quat_wxyz, q_init, q_prev, maxfev, trust=True, other_targets=None):
         cfg = self.config
         self.scene.set_object_pose(object_pos, object_quat_wxyz)
         object_inv = np.linalg.inv(self.scene.object_pose_matrix())
         w_pen = cfg.penetration_weight / M3_PER_CM3
         x_prev = self.to_variables(q_prev)
         smooth = cfg.smooth_weight / len(x_prev)  # times the sum of squares = weight times the mean
-        w_wrist = cfg.wrist_weight
+        w_wrist, w_abd = cfg.wrist_weight, cfg.abduction_weight
+
+        w_joint = cfg.joint_weight
+        other = self.scene._points_other if w_joint else None
 
         def cost(x):
             q, excess = self.to_qpos(x)
             err, vol = self.cost_terms(q, targets, object_inv)
+            if w_joint:
+                diff = self.scene._positions(other) - other_targets
+                err += w_joint * float(np.sqrt((diff * diff).sum(axis=1)).mean())
             dx, wrist = x - x_prev, q[N_ELBOW : N_ELBOW + 2]
-            return err + w_pen * vol + w_wrist * float(wrist @ wrist) + smooth * float(dx @ dx) + RANGE_PENALTY * excess
+            excess += self.tendon_excess(q)
+            abd = q[ABDUCTION]
+            return (err + w_pen * vol + w_wrist * float(wrist @ wrist) + w_abd * float(abd @ abd) + smooth * float(dx @ dx)
+                    + RANGE_PENALTY * excess)
 
         lo = np.array([b[0] if b[0] is not None else -np.inf for b in self.bounds])
         hi = np.array([b[1] if b[1] is not None else np.inf for b in self.bounds])
@@ -336,6 +395,7 @@ class Retargeter:
             q, err[t], vol[t], nfev[t] = self.solve_frame(
                 targets_all[t], object_pos[t], object_quat_wxyz[t], q_init, q_prev,
                 self.config.first_maxfev if t == 0 else self.config.maxfev, trust=t > 0,
+                other_targets=human_joints[t, list(HUMAN_OTHER)],
             )
             secs[t] = time.perf_counter() - start
             qpos[t], keypoints[t], q_prev = q, self.scene.keypoints(), q
