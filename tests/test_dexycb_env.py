@@ -37,7 +37,12 @@ def test_hand_env_layout_and_start(hand_env):
     # The object rests on the table: its lowest point is at the table top.
     model = env.sim.model._model
     geom = [g for g in range(model.ngeom) if model.geom_bodyid[g] == env.object_body_id][0]
-    half_height = model.geom_size[geom][2] if model.geom_type[geom] == 6 else model.geom_size[geom][1]
+    up = env.sim.data._data.geom_xmat[geom].reshape(3, 3)[2]  # world z in the geom's frame
+    size = model.geom_size[geom]
+    if model.geom_type[geom] == 6:  # box, in whatever orientation it rests
+        half_height = float(np.abs(up) @ size)
+    else:  # cylinder
+        half_height = size[0] * np.sqrt(max(0.0, 1 - up[2] ** 2)) + size[1] * abs(up[2])
     assert abs(obs["object_pos"][2] - half_height - env.table_offset[2]) < 2e-3
     # The goal is a ghost: no geom of its body collides.
     goal_body = env.sim.model.body_name2id(env.goal.root_body)

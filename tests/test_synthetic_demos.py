@@ -34,7 +34,8 @@ def test_generated_demo_loads_with_its_noise_model(tmp_path):
     # Fused noise of 1-2 cameras at 3 mm per coordinate: mean 3-D error about 3-5 mm, never a bias of cm.
     assert 0.0015 < errors.mean() < 0.006
     assert np.abs(table.object_pos - truth.object_pos).max() < 0.006
-    assert truth.object_pos[-1, 2] - truth.object_pos[0, 2] == pytest.approx(info["object_lift_m"], abs=1e-4) > MIN_LIFT
+    lift = truth.object_pos[-1, 2] - truth.object_pos[0, 2]
+    assert lift == pytest.approx(info["object_lift_m"], abs=1e-4) and lift > MIN_LIFT
     assert (~seq.camera_valid).any()  # the dropout happened and the loader saw it
 
 
