@@ -16,6 +16,9 @@ def register(subparsers) -> None:
     rt.add_argument("--frames", help="START:STOP slice of frames (default: all)")
     rt.add_argument("--fps", type=float, help="frame rate of the sequence (default: the loader's)")
     rt.add_argument("--frame", choices=("auto", "table", "world"), default="auto", help="frame of the output states")
+    rt.add_argument("--fit-mount", action="store_true",
+                    help="orient the forearm mount by the palm fits instead of as the herd robots hold it "
+                         "(HerdDexYCB refuses such states)")
     rt.add_argument("--no-progress", action="store_true", help="no progress bar")
     rt.add_argument("--json", action="store_true", help="one JSON line")
     rt.set_defaults(func=_retarget)
@@ -65,7 +68,7 @@ def _retarget(args) -> int:
 
     from herd_robosuite.cli import emit
     from herd_robosuite.dexycb.loader import DEFAULT_FPS
-    from herd_robosuite.retarget import RetargetConfig, load_object_mesh, retarget_sequence
+    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
     from herd_robosuite.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.scenes import get_scene
 
@@ -75,7 +78,10 @@ def _retarget(args) -> int:
     if seq.mesh_path is None:
         raise ValueError(f"{scene.sequence_dir}: no object mesh")
     mesh, _ = load_object_mesh(seq.mesh_path)
-    traj = retarget_sequence(seq, mesh, RetargetConfig(frame=args.frame), progress=not args.no_progress, frames=frames)
+    in_table = args.frame == "table" or (args.frame == "auto" and seq.apriltag_to_world is not None)
+    mount = ROBOT_MOUNT_QUAT if in_table and not args.fit_mount else None  # the robots' mount, upright in a table frame
+    config = RetargetConfig(frame=args.frame, mount_quat_wxyz=mount)
+    traj = retarget_sequence(seq, mesh, config, progress=not args.no_progress, frames=frames)
     out = Path(args.out) if args.out else scene.states_path
     traj.save(out)
     e = traj.extras
