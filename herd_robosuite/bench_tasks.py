@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-REPLAY_SQUEEZE = 0.3  # rad of extra flexion on the finger servos once the demo has closed the hand
+REPLAY_SQUEEZE = 0.3  # rad of extra flexion on the finger servos when the demo's hand is fully closed (scaled by closure)
 # Joints that flex towards positive angles: the fingers' proximal, middle and distal, the thumb's two.
 REPLAY_FLEXION = tuple(f"{f}J{j}" for f in ("FF", "MF", "RF", "LF") for j in (2, 1, 0)) + ("THJ3", "THJ1")
 
