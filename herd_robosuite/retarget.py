@@ -222,7 +222,7 @@ class Retargeter:
         self._slide_lo, self._slide_hi = lo[:3].copy(), hi[:3].copy()
         self.bounds = [(None, None)] * 3 + [(l / s, h / s) for l, h, s in zip(lo[3:], hi[3:], self.scale[3:])]
         self._tendon_matrix, self._tendon_lo, self._tendon_hi = _coupling_tendons(self.scene)
-        self.scene._points_other = [self.scene._points[i] for i in HUMAN_OTHER]
+        self._other_points = [self.scene._points[i] for i in HUMAN_OTHER]  # (kind, id) of the 11 other MANO joints
 
     # pivot coordinates <-> joint positions
     def to_qpos(self, x: np.ndarray) -> tuple[np.ndarray, float]:
@@ -287,7 +287,7 @@ class Retargeter:
         w_wrist, w_abd = cfg.wrist_weight, cfg.abduction_weight
 
         w_joint = cfg.joint_weight
-        other = self.scene._points_other if w_joint else None
+        other = self._other_points
 
         def cost(x):
             q, excess = self.to_qpos(x)
