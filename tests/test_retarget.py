@@ -103,11 +103,11 @@ def test_state_trajectory_roundtrip_and_errors(tmp_path):
 @pytest.mark.slow
 def test_figures_on_a_shipped_scene():
     """Issue 3's figures on one shipped synthetic demonstration (all five: scripts/make_synthetic_demos.py)."""
-    from herd_robosuite.retarget import retarget_sequence
+    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, retarget_sequence
     from herd_robosuite.tasks.scenes import get_scene
 
     scene = get_scene("061_foam_brick_synthetic")
-    traj = retarget_sequence(scene.load_sequence())
+    traj = retarget_sequence(scene.load_sequence(), config=RetargetConfig(mount_quat_wxyz=ROBOT_MOUNT_QUAT))  # as shipped
     truth = scene.load_states("true")
     err = np.linalg.norm(traj.keypoints - truth.keypoints, axis=2).mean()
     assert err <= 0.005 and traj.extras["penetration_m3"].mean() <= 1e-6
