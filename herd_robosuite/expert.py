@@ -50,8 +50,8 @@ def curriculum_settings(kind: str, n_frames: int) -> dict:
 
 def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", target: str = "sawyer",
                  iterations: int = 300, episodes: int = 12, seed: int = 0, step_size: float = 1e-4,
-                 workers: int | None = None, backend: str = "process", resume: bool = False,
-                 progress: bool = True) -> dict:
+                 init_log_std: float = 0.0, workers: int | None = None, backend: str = "process",
+                 resume: bool = False, progress: bool = True) -> dict:
     """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`)."""
     from herd_robosuite.learning.train import TrainConfig, describe_result, train
 
@@ -60,7 +60,7 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
     n_frames = probe.num_demo_frames
     probe.close()
     config = TrainConfig(env_factory=factory, run_dir=run_dir, n_iterations=iterations,
-                         episodes_per_iteration=episodes, seed=seed, step_size=step_size,
+                         episodes_per_iteration=episodes, seed=seed, step_size=step_size, init_log_std=init_log_std,
                          demonstration=list(range(n_frames)), curriculum=curriculum_settings(curriculum, n_frames),
                          n_workers=workers, backend=backend, resume=resume, progress=progress)
     result = train(config)

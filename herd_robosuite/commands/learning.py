@@ -61,8 +61,8 @@ def _train_expert(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or f"runs/expert/{args.scene}/{args.curriculum}-seed{args.seed}"
     summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target,
                            iterations=args.iterations, episodes=args.episodes, seed=args.seed,
-                           step_size=args.step_size, workers=args.workers, backend=args.backend, resume=args.resume,
-                           progress=not args.json)
+                           step_size=args.step_size, init_log_std=args.init_log_std, workers=args.workers,
+                           backend=args.backend, resume=args.resume, progress=not args.json)
     if args.evaluate or args.ship:
         summary["evaluation"] = evaluate(args.scene, summary["policy"], target=args.target,
                                          episodes=args.evaluate or 50, workers=args.workers)
@@ -100,6 +100,8 @@ def register(subparsers) -> None:
     tr.add_argument("--iterations", type=int, default=300, help="NPG iterations (default 300)")
     tr.add_argument("--episodes", type=int, default=12, help="episodes per iteration (default 12, HERD Table 3)")
     tr.add_argument("--step-size", type=float, default=1e-4, help="NPG normalised step size (default 1e-4, Table 3)")
+    tr.add_argument("--init-log-std", type=float, default=0.0,
+                    help="initial log standard deviation of the policy's actions (default 0: std 1, as mjrl)")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--workers", type=int, default=None, help="rollout worker processes (default: the cores)")
     tr.add_argument("--backend", default="process", choices=("process", "ray"))
