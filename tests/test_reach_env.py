@@ -32,6 +32,27 @@ def test_ablation_switches_change_the_layout():
     assert offset.observation_space.shape == (24,)
 
 
+def test_obstacle_offset_points_from_the_nearest_arm_point_to_the_centre():
+    env = ReachEnv(robot="arm5", observation=ObservationConfig(target_offset=True, obstacle_offset=True))
+    assert _sizes(env)["obstacle_offset"] == 3 and env.observation_space.shape == (27,)
+    obs, info = env.reset(seed=5)
+    for _ in range(3):
+        obs, _, _, _, info = env.step(np.array([0.3, -0.2, 0.4, 0.1, -0.3]))
+    offset = obs[-3:]
+    # the nearest surface point lies d_O from the centre, and the offset ends at the centre
+    assert np.linalg.norm(offset) == pytest.approx(info["obstacle_distance"], abs=1e-4)
+    assert np.allclose(env.obstacle - offset, env._nearest_arm_point, atol=1e-5)
+
+
+def test_training_collisions_switch_reaches_the_environment():
+    from herd_robosuite.reach.training import TrainConfig
+    from herd_robosuite.reach.policy_io import env_from_meta
+
+    on = env_from_meta(TrainConfig(collisions=True).env_kwargs())
+    off = env_from_meta(TrainConfig().env_kwargs())
+    assert on.collisions and not off.collisions
+
+
 def test_observation_values_match_the_simulation():
     env = ReachEnv(robot="arm5")
     obs, info = env.reset(seed=3)

@@ -42,6 +42,8 @@ def register(subparsers) -> None:
     train.add_argument("--episode-steps", type=int, help="control steps per episode (default 50, arcs 100)")
     train.add_argument("--no-cos-sin", action="store_true", help="raw hinge angles instead of (cos, sin)")
     train.add_argument("--no-distances", action="store_true", help="drop d_T and d_O from the observation")
+    train.add_argument("--obstacle-offset", action="store_true",
+                       help="add the vector from the arm's nearest point to the obstacle centre to the observation")
     train.add_argument("--target-offset", action="store_true",
                        help="add the fingertip-to-target vector to the observation (beyond the paper)")
     for name, default in (("c1", 1500.0), ("c2", 10.0), ("c3", 200.0), ("c4", 0.01),
@@ -49,6 +51,8 @@ def register(subparsers) -> None:
         train.add_argument(f"--{name}", type=float, default=default, help=f"reward constant (default {default})")
     train.add_argument("--action-mode", choices=("velocity", "target"), default="velocity",
                        help="actions are joint velocities (default) or joint targets")
+    train.add_argument("--train-collisions", action="store_true",
+                       help="arm-obstacle contacts on during training (evaluation still defaults to off)")
     train.add_argument("--max-minutes", type=float, help="stop after this much wall time")
     train.add_argument("--checkpoint-every", type=int, default=200_000)
     train.add_argument("--out", default=None, help="run folder (default runs/reach/ROBOT_ALGO_TASK_seedN)")
@@ -97,9 +101,10 @@ def _train(args: argparse.Namespace) -> int:
         robot=args.robot, algo=args.algo, seed=args.seed, total_steps=args.steps, task=args.task,
         n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr,
         ent_coef=args.ent_coef, log_std_init=args.log_std_init, vec=args.vec,
-        episode_steps=args.episode_steps, action_mode=args.action_mode, max_minutes=args.max_minutes,
+        episode_steps=args.episode_steps, action_mode=args.action_mode,
+        collisions=args.train_collisions, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,
-                                      target_offset=args.target_offset),
+                                      target_offset=args.target_offset, obstacle_offset=args.obstacle_offset),
         reward=RewardConfig(c1=args.c1, c2=args.c2, c3=args.c3, c4=args.c4, delta=args.delta, p=args.p,
                             d_ref=args.d_ref),
         out_dir=out, init_policy=args.init_policy, checkpoint_every=args.checkpoint_every,

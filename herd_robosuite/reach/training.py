@@ -54,6 +54,7 @@ class TrainConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     episode_steps: int | None = None
     action_mode: str = "velocity"  # joint velocities (default) or joint targets
+    collisions: bool = False  # arm-obstacle contacts during training (the paper: off)
     out_dir: str = "runs/reach"
     init_policy: str | None = None  # experience copy: start from this policy file
     checkpoint_every: int = 200_000
@@ -64,7 +65,7 @@ class TrainConfig:
     def env_kwargs(self) -> dict:
         return {
             "robot": self.robot, "task": self.task, "episode_steps": self.episode_steps,
-            "action_mode": self.action_mode,
+            "action_mode": self.action_mode, "collisions": self.collisions,
             "observation": self.observation.as_dict(), "reward": self.reward.as_dict(),
         }
 

@@ -47,13 +47,18 @@ class ObservationConfig:
 
     ``cos_sin``: hinge angles as (cos q, sin q) pairs (the paper's choice) or raw
     angles; ball joints always give their raw quaternion. ``distances``: append
-    d_T and d_O. ``target_offset``: append the fingertip-to-target vector, an
-    addition beyond the paper's set (off unless asked for).
+    d_T and d_O. ``target_offset``: append the fingertip-to-target vector;
+    ``obstacle_offset``: append the vector from the arm's point nearest the
+    obstacle to the obstacle centre (the direction that d_O is measured in).
+    Both are additions beyond the paper's set (off unless asked for); d_O alone
+    says how near the obstacle is but not where, which the policy would have
+    to work out through the arm's forward kinematics.
     """
 
     cos_sin: bool = True
     distances: bool = True
     target_offset: bool = False
+    obstacle_offset: bool = False
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -76,26 +81,35 @@ def observation_layout(arm: ArmSpec, model: mujoco.MjModel, config: ObservationC
         layout += [("d_T", 1), ("d_O", 1)]
     if config.target_offset:
         layout.append(("target_offset", 3))
+    if config.obstacle_offset:
+        layout.append(("obstacle_offset", 3))
     return layout
 
 
 def arm_obstacle_distance(model, data, link_geoms, obstacle_geom: int, obstacle_radius: float,
-                          fromto: np.ndarray | None = None) -> float:
+                          fromto: np.ndarray | None = None, nearest_point: np.ndarray | None = None) -> float:
     """d_O: smallest distance from the arm's link surfaces to the obstacle centre (m).
 
     MuJoCo's ``mj_geomDistance`` gives the signed surface-to-surface distance
     (convex hulls for meshes); adding the sphere's radius measures to its centre.
+    ``nearest_point`` (a 3-array), when given, receives the point of the arm's
+    surface where that distance is attained.
     """
     fromto = np.zeros(6) if fromto is None else fromto
     nearest = GEOM_DISTANCE_MAX
     for geom in link_geoms:
-        nearest = min(nearest, mujoco.mj_geomDistance(model, data, geom, obstacle_geom, GEOM_DISTANCE_MAX, fromto))
+        distance = mujoco.mj_geomDistance(model, data, geom, obstacle_geom, GEOM_DISTANCE_MAX, fromto)
+        if distance < nearest:
+            nearest = distance
+            if nearest_point is not None:
+                nearest_point[:] = fromto[:3]
     return float(nearest + obstacle_radius)
 
 
 def build_observation(
     model, data, joints, config: ObservationConfig, target: np.ndarray, obstacle: np.ndarray,
     fingertip: np.ndarray, d_target: float, d_obstacle: float, qvel: np.ndarray | None = None,
+    nearest_arm_point: np.ndarray | None = None,
 ) -> np.ndarray:
     """The observation vector in ``observation_layout`` order (shared by both environments)."""
     qpos = data.qpos
@@ -113,6 +127,10 @@ def build_observation(
         parts.append([d_target, d_obstacle])
     if config.target_offset:
         parts.append(np.asarray(target) - np.asarray(fingertip))
+    if config.obstacle_offset:
+        if nearest_arm_point is None:
+            raise ValueError("the obstacle_offset observation needs the arm's nearest point to the obstacle")
+        parts.append(np.asarray(obstacle) - np.asarray(nearest_arm_point))
     return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts]).astype(np.float32)
 
 
@@ -171,6 +189,7 @@ class ReachEnv(gym.Env):
             [j.qposadr[0] for j in self._joints if j.type == mujoco.mjtJoint.mjJNT_HINGE], dtype=int
         )
         self._geom_fromto = np.zeros(6)
+        self._nearest_arm_point = np.zeros(3)
         self.joint_layout = JointLayout.of_model(self.model, list(self.arm.joints))
         self._home = np.asarray(self.arm.home_qpos, dtype=float)
         self._span, self._low, self._high = self._target_spans()
@@ -208,7 +227,8 @@ class ReachEnv(gym.Env):
     def obstacle_distance(self) -> float:
         """d_O: smallest distance from the arm's link surfaces to the obstacle centre (m)."""
         return arm_obstacle_distance(
-            self.model, self.data, self._link_geoms, self._obstacle_geom, self.arm.obstacle_radius, self._geom_fromto
+            self.model, self.data, self._link_geoms, self._obstacle_geom, self.arm.obstacle_radius, self._geom_fromto,
+            self._nearest_arm_point,
         )
 
     def place_obstacle(self, centre) -> float:
@@ -349,7 +369,7 @@ class ReachEnv(gym.Env):
     def _observation(self, d_target: float, d_obstacle: float) -> np.ndarray:
         return build_observation(
             self.model, self.data, self._joints, self.obs_config, self.target, self.obstacle, self.fingertip,
-            d_target, d_obstacle,
+            d_target, d_obstacle, nearest_arm_point=self._nearest_arm_point,
         )
 
     def observe(self) -> np.ndarray:

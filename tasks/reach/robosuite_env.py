@@ -118,6 +118,7 @@ class HerdReachKinova(ManipulationEnv):
         self._joints = [m.joint(name) for name in self.arm.joints]
         self._dofs = np.array([j.dofadr[0] for j in self._joints])
         self._hinge_qpos = np.array([j.qposadr[0] for j in self._joints])
+        self._nearest_arm_point = np.zeros(3)
 
     # -- measurements --------------------------------------------------------------
     @property
@@ -134,7 +135,8 @@ class HerdReachKinova(ManipulationEnv):
 
     def obstacle_distance(self) -> float:
         return arm_obstacle_distance(self.sim.model._model, self.sim.data._data, self._link_geoms,
-                                     self._obstacle_geom, self.arm.obstacle_radius)
+                                     self._obstacle_geom, self.arm.obstacle_radius,
+                                     nearest_point=self._nearest_arm_point)
 
     def target_distance(self) -> float:
         return float(np.linalg.norm(self.fingertip - self.target))
@@ -145,6 +147,7 @@ class HerdReachKinova(ManipulationEnv):
         return build_observation(
             self.sim.model._model, data, self._joints, self.obs_config, self.target, self.obstacle,
             self.fingertip, self.target_distance(), self.obstacle_distance(), qvel=data.qvel[self._dofs],
+            nearest_arm_point=self._nearest_arm_point,
         )
 
     # -- robosuite hooks -----------------------------------------------------------
