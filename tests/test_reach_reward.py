@@ -56,3 +56,20 @@ def test_weighted_sum_with_custom_constants():
 def test_bad_constants_are_rejected():
     with pytest.raises(ValueError, match="delta"):
         RewardConfig(delta=0.0)
+
+
+def test_training_reward_floor_only_touches_deep_penetration():
+    from herd_robosuite.reach.training import RewardFloor
+    from herd_robosuite.tasks.reach.env import ReachEnv
+    from herd_robosuite.tasks.reach.reward import RewardConfig, reward_terms
+
+    config = RewardConfig()
+    zeros = np.zeros(5)
+    # touching the obstacle's surface (d_O = radius) and a far target stay above the floor
+    touching = reward_terms(0.7, np.full(5, 0.075), 0.03, zeros, config)["reward"]
+    assert touching > -20.0
+    # a link 1 cm from the centre (2 cm deep) is below it
+    deep = reward_terms(0.0, zeros, 0.01, zeros, config)["reward"]
+    assert deep < -20.0
+    wrapped = RewardFloor(ReachEnv(robot="arm5"), -20.0)
+    assert wrapped.reward(touching) == touching and wrapped.reward(deep) == -20.0

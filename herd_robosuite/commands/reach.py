@@ -53,6 +53,10 @@ def register(subparsers) -> None:
                        help="actions are joint velocities (default) or joint targets")
     train.add_argument("--train-collisions", action="store_true",
                        help="arm-obstacle contacts on during training (evaluation still defaults to off)")
+    train.add_argument("--reward-floor", type=float, default=-20.0,
+                       help="clip each training step's reward from below (default -20: acts only on deep "
+                            "obstacle penetration)")
+    train.add_argument("--no-reward-floor", action="store_true", help="train on the unclipped reward")
     train.add_argument("--max-minutes", type=float, help="stop after this much wall time")
     train.add_argument("--checkpoint-every", type=int, default=200_000)
     train.add_argument("--out", default=None, help="run folder (default runs/reach/ROBOT_ALGO_TASK_seedN)")
@@ -102,7 +106,7 @@ def _train(args: argparse.Namespace) -> int:
         n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr,
         ent_coef=args.ent_coef, log_std_init=args.log_std_init, vec=args.vec,
         episode_steps=args.episode_steps, action_mode=args.action_mode,
-        collisions=args.train_collisions, max_minutes=args.max_minutes,
+        collisions=args.train_collisions, reward_floor=None if args.no_reward_floor else args.reward_floor, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,
                                       target_offset=args.target_offset, obstacle_offset=args.obstacle_offset),
         reward=RewardConfig(c1=args.c1, c2=args.c2, c3=args.c3, c4=args.c4, delta=args.delta, p=args.p,

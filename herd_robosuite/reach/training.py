@@ -2,7 +2,8 @@
 
 ``train(TrainConfig(...))`` builds the vectorised environments (8 for the
 on-policy methods, as in the paper), normalises observations and rewards with
-``VecNormalize``, logs to CSV and TensorBoard, shows a progress bar, writes
+``VecNormalize`` (after flooring each step's reward at ``reward_floor``, see
+``RewardFloor``), logs to CSV and TensorBoard, shows a progress bar, writes
 safetensors checkpoints, and returns a summary with the two throughput figures
 of the same run: env steps/s under random actions, and env steps/s while
 training. ``init_policy`` continues from an earlier policy file: the paper's
@@ -17,6 +18,7 @@ import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
@@ -55,6 +57,7 @@ class TrainConfig:
     episode_steps: int | None = None
     action_mode: str = "velocity"  # joint velocities (default) or joint targets
     collisions: bool = False  # arm-obstacle contacts during training (the paper: off)
+    reward_floor: float | None = -20.0  # clip each step's training reward from below (None: no clip)
     out_dir: str = "runs/reach"
     init_policy: str | None = None  # experience copy: start from this policy file
     checkpoint_every: int = 200_000
@@ -70,11 +73,36 @@ class TrainConfig:
         }
 
 
-def _make_env(env_kwargs: dict, seed: int, log_file: str | None):
+class RewardFloor(gym.RewardWrapper):
+    """Clip each step's reward from below at ``floor`` (training only).
+
+    With collisions off, an arm link through the obstacle centre costs
+    c3·R_O = −200 per step under Table II's constants, against a few units for
+    the target term; a handful of such steps then set the scale of the reward
+    normaliser and of the batch's advantages, and the reaching signal of every
+    other episode is lost under it. The other terms total at most about −8 per
+    step (target 1 m away at full speed), so a floor of −20 acts only where
+    c3·R_O < −12, i.e. d_O < 1.8 cm with d_ref = 3 cm, p = 6: a link already
+    inside the 3 cm obstacle. Everywhere else the reward is the paper's, and
+    the evaluation figures (target error, clearance) do not use it.
+    """
+
+    def __init__(self, env, floor: float):
+        super().__init__(env)
+        self.floor = float(floor)
+
+    def reward(self, reward):
+        return max(float(reward), self.floor)
+
+
+def _make_env(env_kwargs: dict, seed: int, log_file: str | None, reward_floor: float | None = None):
     kwargs = dict(env_kwargs)
     kwargs["observation"] = ObservationConfig(**kwargs["observation"])
     kwargs["reward"] = RewardConfig(**kwargs["reward"])
-    env = Monitor(ReachEnv(**kwargs), filename=log_file, info_keywords=EPISODE_INFO)
+    env = ReachEnv(**kwargs)
+    if reward_floor is not None:
+        env = RewardFloor(env, reward_floor)
+    env = Monitor(env, filename=log_file, info_keywords=EPISODE_INFO)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     return env
@@ -84,7 +112,7 @@ def make_vec_env(cfg: TrainConfig, n_envs: int, monitor_dir: Path | None):
     factories = [
         functools.partial(
             _make_env, cfg.env_kwargs(), cfg.seed * 1000 + rank,
-            str(monitor_dir / f"env{rank}") if monitor_dir else None,
+            str(monitor_dir / f"env{rank}") if monitor_dir else None, cfg.reward_floor,
         )
         for rank in range(n_envs)
     ]
@@ -173,7 +201,7 @@ def train(cfg: TrainConfig) -> dict:
     meta = {
         "algo": algo, "env": cfg.env_kwargs(), "seed": cfg.seed, "n_envs": n_envs,
         "hyperparameters": {k: v for k, v in params.items() if isinstance(v, (int, float, str))},
-        "init_policy": cfg.init_policy,
+        "init_policy": cfg.init_policy, "reward_floor": cfg.reward_floor,
     }
 
     def save(rel_path: Path, extra: dict | None = None) -> Path:
