@@ -4,8 +4,7 @@
 # tasks/reach/policies/. Usage: scripts/train_reach_policies.sh ROBOT MINUTES [STEPS]
 # The committed arm5 policies came from (one training at a time, the other core busy):
 #   scripts/train_reach_policies.sh arm5 7.5 700000
-# the committed kinova policies from an earlier run of this script with
-# --n-steps 256 --minibatches 8 --log-std-init -2 (21 minutes each).
+# and the kinova ones from: scripts/train_reach_policies.sh kinova 4.5 2000000
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROBOT=$1
