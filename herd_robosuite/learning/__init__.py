@@ -2,8 +2,8 @@
 reverse curriculum built from a demonstration.
 
 The pieces are generic: they work on any gymnasium-style environment built by a
-picklable *env factory* (see :mod:`herd_robosuite.learning.protocols`), so the
-hand task plugs in as one factory function.
+picklable *env factory* (see :mod:`herd_robosuite.learning.protocols`); the
+hand task is one such factory (:class:`~herd_robosuite.learning.hand_task.HandTaskFactory`).
 
 Names are imported lazily so that rollout workers, which only need the sampler
 and the numpy actor, never pay for importing torch.
@@ -29,6 +29,8 @@ _EXPORTS = {
     "Sampler": "sampler",
     "ReverseCurriculum": "curriculum",
     "GymEnvFactory": "envs",
+    "RobosuiteEnvFactory": "envs",
+    "HandTaskFactory": "hand_task",
     "evaluate_policy": "evaluation",
     "TrainConfig": "train",
     "train": "train",

@@ -2,9 +2,9 @@
 
 A factory is what a worker process receives; it must pickle under ``spawn``, so
 factories are small dataclasses naming the env, not closures. The DexYCB hand
-task plugs in the same way: one more factory returning an env that follows
-:class:`~herd_robosuite.learning.protocols.StepEnv` (and
-:class:`~herd_robosuite.learning.protocols.ResettableEnv` for the curriculum).
+task's factory, which also offers
+:class:`~herd_robosuite.learning.protocols.ResettableEnv` for the curriculum, is
+:class:`~herd_robosuite.learning.hand_task.HandTaskFactory`.
 """
 from __future__ import annotations
 
