@@ -64,3 +64,21 @@ def test_train_expert_then_evaluate_from_the_command_line(tmp_path):
            "--scene", SCENE, "--robot", "hand", "--episodes", "2", "--workers", "1", "--json"]
     result = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().splitlines()[-1])
     assert result["episodes"] == 2 and 0.0 <= result["success"] <= 1.0 and result["robot"] == "hand"
+
+
+def test_npg_on_the_hand_task_raises_the_return_within_a_few_iterations(tmp_path):
+    """Reverse curriculum from the goal end, 6 NPG iterations: steps at the goal per episode go up."""
+    from herd_robosuite.learning.logging_utils import read_csv
+    from herd_robosuite.learning.train import TrainConfig, train
+
+    factory = HandTaskFactory(scene=SCENE, horizon=20)
+    probe = factory()
+    frames = probe.num_demo_frames
+    probe.close()
+    train(TrainConfig(env_factory=factory, run_dir=str(tmp_path), n_iterations=6, episodes_per_iteration=6,
+                      horizon=20, seed=0, step_size=0.05, init_log_std=-1.0, demonstration=list(range(frames)),
+                      curriculum=dict(threshold=0.667, step=3, window=0, initial_offset=1), n_workers=1,
+                      progress=False, tensorboard=False, plot_every=0))
+    returns = [float(row["return_mean"]) for row in read_csv(tmp_path / "progress.csv")]
+    assert len(returns) == 6
+    assert sum(returns[1:]) / 5 > returns[0] + 0.15, returns
