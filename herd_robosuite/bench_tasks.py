@@ -53,17 +53,22 @@ def replay_demo(env, squeeze: float = REPLAY_SQUEEZE) -> dict:
     return {"success": env.episode_success, "success_steps": env.success_steps, "max_lift_m": round(lift, 4)}
 
 
-def replay_all(scenes=None, target: str = "sawyer") -> dict:
-    """:func:`replay_demo` on each embedded scene with the α = 0 robot of ``target``."""
+def on_each_scene(run, scenes=None, target: str = "sawyer") -> dict:
+    """``run(env)`` on each embedded scene's ``HerdDexYCB`` with the α = 0 robot of ``target``, by scene name."""
     from herd_robosuite.evolution import make_env
     from herd_robosuite.tasks.scenes import scene_names
 
     out = {}
     for name in scenes or scene_names():
         env = make_env("HerdDexYCB", target, 0.0, scene=name)
-        out[name] = replay_demo(env)
+        out[name] = run(env)
         env.close()
     return out
+
+
+def replay_all(scenes=None, target: str = "sawyer") -> dict:
+    """:func:`replay_demo` on each embedded scene with the α = 0 robot of ``target``."""
+    return on_each_scene(replay_demo, scenes, target)
 
 
 def ik_figures(rerun: bool = False) -> dict:
@@ -122,11 +127,11 @@ def step_ratios(steps: int = 300, chunks: int = 6) -> dict:
 def run(quick: bool = False, rerun_ik: bool = False) -> dict:
     from herd_robosuite.tasks.scenes import scene_names
 
-    from herd_robosuite.scripted_grasp import scripted_all
+    from herd_robosuite.scripted_grasp import scripted_grasp
 
     result = ik_figures(rerun=rerun_ik)
     replay = replay_all()
-    scripted = scripted_all()
+    scripted = on_each_scene(scripted_grasp)
     by = {n: [k for k, r in (("replay", replay[n]), ("scripted_grasp", scripted[n])) if r["success"]] for n in replay}
     ratios = step_ratios(steps=100 if quick else 600, chunks=4 if quick else 10)
     result.update(

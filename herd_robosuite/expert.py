@@ -55,10 +55,10 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
     """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`)."""
     from herd_robosuite.learning.train import TrainConfig, describe_result, train
 
+    from herd_robosuite.tasks.scenes import get_scene
+
     factory = HandTaskFactory(scene=scene, robot=HAND, target=target)
-    probe = factory()
-    n_frames = probe.num_demo_frames
-    probe.close()
+    n_frames = get_scene(scene).load_states("retargeted").num_frames  # the states HerdDexYCB resets to
     config = TrainConfig(env_factory=factory, run_dir=run_dir, n_iterations=iterations,
                          episodes_per_iteration=episodes, seed=seed, step_size=step_size, init_log_std=init_log_std,
                          demonstration=list(range(n_frames)), curriculum=curriculum_settings(curriculum, n_frames),

@@ -110,15 +110,3 @@ def scripted_grasp(env, steps=None) -> dict:
     plan = grasp_plan(env.demo_state(0).hand_qpos)
     return run_plan(env, plan, steps=env.horizon if steps is None else steps)
 
-
-def scripted_all(scenes=None, target: str = "sawyer") -> dict:
-    """:func:`scripted_grasp` on each embedded scene with the α = 0 robot of ``target``."""
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.tasks.scenes import scene_names
-
-    out = {}
-    for name in scenes or scene_names():
-        env = make_env("HerdDexYCB", target, 0.0, scene=name)
-        out[name] = scripted_grasp(env)
-        env.close()
-    return out
