@@ -73,6 +73,15 @@ def test_table_defaults_and_acktr_note():
         check_algo("dqn")
 
 
+def test_discount_and_kl_settings_reach_the_algorithm(tmp_path):
+    summary, _ = _run(tmp_path, "tuned", "ppo", 512, n_steps=64, gamma=0.9, gae_lambda=0.9, target_kl=0.03)
+    meta, _ = read_policy_file(tmp_path / "tuned" / "policy.safetensors")
+    assert (meta["hyperparameters"]["gamma"], meta["hyperparameters"]["gae_lambda"]) == (0.9, 0.9)
+    assert meta["hyperparameters"]["target_kl"] == 0.03
+    with pytest.raises(ValueError, match="td3 has no gae_lambda"):
+        _run(tmp_path, "bad", "td3", 10, gae_lambda=0.9)
+
+
 def test_policy_file_round_trip_and_experience_copy(tmp_path):
     summary, policy = _run(tmp_path, "first", "ppo", 1024, n_steps=64)
     meta, tensors = read_policy_file(tmp_path / "first" / "policy.safetensors")

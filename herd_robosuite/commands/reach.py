@@ -39,6 +39,10 @@ def register(subparsers) -> None:
     train.add_argument("--lr", type=float, help="learning rate (default: the algorithm's table value)")
     train.add_argument("--ent-coef", type=float, help="entropy coefficient (default: Table III's 0.01)")
     train.add_argument("--log-std-init", type=float, help="initial log std of the Gaussian policy")
+    train.add_argument("--gamma", type=float, help="discount (default: the table's 0.99)")
+    train.add_argument("--gae-lambda", type=float, help="GAE lambda, on-policy methods (default: Table III's 0.95)")
+    train.add_argument("--target-kl", type=float,
+                       help="PPO/TRPO: end an update's epochs early once the policy's KL passes this")
     train.add_argument("--episode-steps", type=int, help="control steps per episode (default 50, arcs 100)")
     train.add_argument("--no-cos-sin", action="store_true", help="raw hinge angles instead of (cos, sin)")
     train.add_argument("--no-distances", action="store_true", help="drop d_T and d_O from the observation")
@@ -104,7 +108,8 @@ def _train(args: argparse.Namespace) -> int:
     cfg = TrainConfig(
         robot=args.robot, algo=args.algo, seed=args.seed, total_steps=args.steps, task=args.task,
         n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr,
-        ent_coef=args.ent_coef, log_std_init=args.log_std_init, vec=args.vec,
+        ent_coef=args.ent_coef, log_std_init=args.log_std_init, gamma=args.gamma, gae_lambda=args.gae_lambda,
+        target_kl=args.target_kl, vec=args.vec,
         episode_steps=args.episode_steps, action_mode=args.action_mode,
         collisions=args.train_collisions, reward_floor=None if args.no_reward_floor else args.reward_floor, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,

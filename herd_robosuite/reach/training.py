@@ -12,6 +12,7 @@ experience copy from sub-task 1 to sub-task 2.
 from __future__ import annotations
 
 import functools
+import inspect
 import json
 import os
 import time
@@ -50,6 +51,9 @@ class TrainConfig:
     learning_rate: float | None = None  # default: the algorithm's table value
     ent_coef: float | None = None  # default: Table III's 0.01 (on-policy)
     log_std_init: float | None = None  # initial log std of Gaussian policies (SB3 default 0)
+    gamma: float | None = None  # discount (default: the table's 0.99)
+    gae_lambda: float | None = None  # GAE lambda of the on-policy methods (default: Table III's 0.95)
+    target_kl: float | None = None  # PPO/TRPO: stop an update's epochs once the KL passes this (default: none)
     overrides: dict = field(default_factory=dict)  # any other SB3 constructor arguments
     vec: str = "dummy"  # "dummy" (in-process) or "subproc" (one process per env)
     observation: ObservationConfig = field(default_factory=ObservationConfig)
@@ -182,14 +186,18 @@ def train(cfg: TrainConfig) -> dict:
     wall_start = time.perf_counter()
 
     venv = make_vec_env(cfg, n_envs, out / "monitor")
-    venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=OBS_CLIP, gamma=0.99)
+    params = hyperparameters(algo, n_envs, venv.action_space.shape[0], cfg.n_steps, cfg.minibatches)
+    for name in ("learning_rate", "ent_coef", "gamma", "gae_lambda", "target_kl"):
+        value = getattr(cfg, name)
+        if value is None:
+            continue
+        if name not in inspect.signature(ALGORITHMS[algo]).parameters:
+            raise ValueError(f"{algo} has no {name} setting")
+        params[name] = value
+    # The reward normaliser divides by the spread of the return discounted as the algorithm does.
+    venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=OBS_CLIP, gamma=params["gamma"])
     random_rate = measure_random_steps(venv, cfg.random_steps, cfg.seed) if cfg.random_steps else None
 
-    params = hyperparameters(algo, n_envs, venv.action_space.shape[0], cfg.n_steps, cfg.minibatches)
-    if cfg.learning_rate is not None:
-        params["learning_rate"] = cfg.learning_rate
-    if cfg.ent_coef is not None:
-        params["ent_coef"] = cfg.ent_coef
     if cfg.log_std_init is not None:
         params["policy_kwargs"]["log_std_init"] = cfg.log_std_init
     params.update(cfg.overrides)
