@@ -73,11 +73,15 @@ def test_table_defaults_and_acktr_note():
         check_algo("dqn")
 
 
-def test_discount_and_kl_settings_reach_the_algorithm(tmp_path):
-    summary, _ = _run(tmp_path, "tuned", "ppo", 512, n_steps=64, gamma=0.9, gae_lambda=0.9, target_kl=0.03)
+def test_discount_kl_and_schedule_settings_reach_the_algorithm(tmp_path):
+    summary, _ = _run(tmp_path, "tuned", "ppo", 512, n_steps=64, gamma=0.9, gae_lambda=0.9, target_kl=0.03,
+                      lr_schedule="linear")
     meta, _ = read_policy_file(tmp_path / "tuned" / "policy.safetensors")
+    assert (meta["hyperparameters"]["lr_schedule"], meta["hyperparameters"]["learning_rate"]) == ("linear", 3e-4)
     assert (meta["hyperparameters"]["gamma"], meta["hyperparameters"]["gae_lambda"]) == (0.9, 0.9)
     assert meta["hyperparameters"]["target_kl"] == 0.03
+    with pytest.raises(ValueError, match="lr_schedule"):
+        _run(tmp_path, "bad", "ppo", 10, lr_schedule="cosine")
     with pytest.raises(ValueError, match="td3 has no gae_lambda"):
         _run(tmp_path, "bad", "td3", 10, gae_lambda=0.9)
 

@@ -37,6 +37,8 @@ def register(subparsers) -> None:
     train.add_argument("--n-steps", type=int, default=256, help="rollout length per environment (on-policy)")
     train.add_argument("--minibatches", type=int, default=1, help="PPO minibatches per epoch (Table III: 1)")
     train.add_argument("--lr", type=float, help="learning rate (default: the algorithm's table value)")
+    train.add_argument("--lr-schedule", choices=("constant", "linear"), default="constant",
+                       help="linear: the learning rate decays to 0 over --steps")
     train.add_argument("--ent-coef", type=float, help="entropy coefficient (default: Table III's 0.01)")
     train.add_argument("--log-std-init", type=float, help="initial log std of the Gaussian policy")
     train.add_argument("--gamma", type=float, help="discount (default: the table's 0.99)")
@@ -107,7 +109,7 @@ def _train(args: argparse.Namespace) -> int:
     out = args.out or f"runs/reach/{args.robot}_{args.algo}_{args.task}_seed{args.seed}"
     cfg = TrainConfig(
         robot=args.robot, algo=args.algo, seed=args.seed, total_steps=args.steps, task=args.task,
-        n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr,
+        n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr, lr_schedule=args.lr_schedule,
         ent_coef=args.ent_coef, log_std_init=args.log_std_init, gamma=args.gamma, gae_lambda=args.gae_lambda,
         target_kl=args.target_kl, vec=args.vec,
         episode_steps=args.episode_steps, action_mode=args.action_mode,

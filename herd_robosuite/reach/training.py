@@ -49,6 +49,7 @@ class TrainConfig:
     n_steps: int = 256  # rollout length per env (on-policy)
     minibatches: int = 1  # PPO minibatches per epoch (Table III: 1)
     learning_rate: float | None = None  # default: the algorithm's table value
+    lr_schedule: str = "constant"  # "constant", or "linear": decays to 0 at total_steps (settles the policy)
     ent_coef: float | None = None  # default: Table III's 0.01 (on-policy)
     log_std_init: float | None = None  # initial log std of Gaussian policies (SB3 default 0)
     gamma: float | None = None  # discount (default: the table's 0.99)
@@ -194,6 +195,11 @@ def train(cfg: TrainConfig) -> dict:
         if name not in inspect.signature(ALGORITHMS[algo]).parameters:
             raise ValueError(f"{algo} has no {name} setting")
         params[name] = value
+    initial_lr = params["learning_rate"]
+    if cfg.lr_schedule == "linear":
+        params["learning_rate"] = functools.partial(_linear_schedule, initial_lr)
+    elif cfg.lr_schedule != "constant":
+        raise ValueError(f"lr_schedule must be 'constant' or 'linear', got {cfg.lr_schedule!r}")
     # The reward normaliser divides by the spread of the return discounted as the algorithm does.
     venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=OBS_CLIP, gamma=params["gamma"])
     random_rate = measure_random_steps(venv, cfg.random_steps, cfg.seed) if cfg.random_steps else None
@@ -208,7 +214,8 @@ def train(cfg: TrainConfig) -> dict:
 
     meta = {
         "algo": algo, "env": cfg.env_kwargs(), "seed": cfg.seed, "n_envs": n_envs,
-        "hyperparameters": {k: v for k, v in params.items() if isinstance(v, (int, float, str))},
+        "hyperparameters": dict({k: v for k, v in params.items() if isinstance(v, (int, float, str))},
+                                lr_schedule=cfg.lr_schedule, learning_rate=initial_lr),
         "init_policy": cfg.init_policy, "reward_floor": cfg.reward_floor,
     }
 
@@ -238,6 +245,11 @@ def train(cfg: TrainConfig) -> dict:
     (out / "config.json").write_text(json.dumps(_jsonable(asdict(cfg)), indent=2))
     venv.close()
     return summary
+
+
+def _linear_schedule(initial: float, progress_remaining: float) -> float:
+    """SB3 schedule: ``initial`` at the start, 0 at the last step (progress_remaining 1 -> 0)."""
+    return initial * progress_remaining
 
 
 def _copy_experience(model, venv: VecNormalize, path: str, algo: str) -> None:
