@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Trains the shipped PPO reach policies (3 seeds) of one robot, one seed after the
 # other, each within a wall-time budget, and copies them into
-# tasks/reach/policies/. Usage: scripts/train_reach_policies.sh ROBOT MINUTES [STEPS]
+# tasks/reach/policies/. Usage: [SEEDS="0 1 2"] scripts/train_reach_policies.sh ROBOT MINUTES [STEPS]
 # The committed policies came from these two, run at the same time (one core each):
 #   scripts/train_reach_policies.sh arm5 12.5 2000000
-#   scripts/train_reach_policies.sh kinova 12 1000000
+#   scripts/train_reach_policies.sh kinova 19 2000000 (1 M steps left Kinova at 5.0 cm)
 # Beyond Table III: discount 0.9 instead of 0.99 (the reward is dense and each
 # step's distance term already says which way to go; 0.99 left the arm5 policy at
 # 14 cm after 1 M steps, 0.9 at 5.5 cm), 8 minibatches with a KL stop at 0.03,
@@ -16,7 +16,7 @@ ROBOT=$1
 MINUTES=$2
 STEPS=${3:-2000000}
 export OMP_NUM_THREADS=1
-for SEED in 0 1 2; do
+for SEED in ${SEEDS:-0 1 2}; do
   OUT=runs/reach/ship/${ROBOT}_seed${SEED}
   .venv/bin/herd reach train --robot "$ROBOT" --algo ppo --seed "$SEED" --steps "$STEPS" \
     --action-mode velocity --target-offset --n-steps 256 --minibatches 8 --ent-coef 0 --log-std-init -1 \
