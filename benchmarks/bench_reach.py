@@ -97,11 +97,12 @@ def main(argv=None) -> int:
             }
         wrist = shared_mocap() / "vicon_upper_limb_box.c3d"
         if wrist.is_file() and rows:
-            policy = ReachPolicy(shipped_policy(robot, args.seeds[0]))
+            policy = ReachPolicy(shipped_policy(robot, args.seeds[0], task="arc"))
             arm = policy.make_env().arm
             traj = mocap.hand_trajectory(wrist, "Daphnee:WRIST", 1 / arm.control_dt, arm.workspace.follow_centre,
                                          arm.workspace.follow_half_extent)
-            results["following"][robot] = follow(policy, traj["mapped"])["figures"]
+            results["following"][robot] = dict(follow(policy, traj["mapped"])["figures"],
+                                               training=policy.meta.get("training", {}))
             print(robot, "follow", results["following"][robot], flush=True)
         results["throughput"][f"ReachEnv {robot} (1 env, random actions)"] = round(env_throughput(robot), 1)
     if not args.quick:
@@ -145,11 +146,15 @@ def render_table(results: dict, goals: int) -> str:
         )
     lines += ["", "Paper (Table I, 5 M steps): 5-DoF arm 11.2 cm, Kinova 15.2 cm.", "",
               "## Following the Vicon wrist marker (`Daphnee:WRIST`, vicon_upper_limb_box.c3d)", "",
+              "With the shipped sub-task-2 policy (`ROBOT_ppo_arc_seed0`: arcs, continued from the",
+              "seed-0 sub-task-1 policy above).", "",
               "| robot | frames at control rate | mean tracking error (cm) | max (cm) | min clearance (cm) | "
-              "penetrated |", "|---|---|---|---|---|---|"]
+              "penetrated | arc training steps | wall time (min) |", "|---|---|---|---|---|---|---|---|"]
     for robot, f in results["following"].items():
+        t = f.get("training", {})
         lines.append(f"| {robot} | {f['frames']} | {f['mean_tracking_error_cm']} | {f['max_tracking_error_cm']} | "
-                     f"{f['min_clearance_cm']} | {f['obstacle_penetrated']} |")
+                     f"{f['min_clearance_cm']} | {f['obstacle_penetrated']} | {t.get('steps')} | "
+                     f"{round(t.get('wall_time_s', 0) / 60, 1)} |")
     lines += ["", "## Environment throughput (env steps/s, one environment, random actions)", "",
               "| environment | steps/s |", "|---|---|"]
     for name, rate in results["throughput"].items():

@@ -135,12 +135,13 @@ def test_cli_evaluate_json(tmp_path, capsys):
     assert "trained on arm5" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize("task", ["stationary", "arc"])
 @pytest.mark.parametrize("robot", ["arm5", "kinova"])
-def test_shipped_policies_load_and_act(robot):
+def test_shipped_policies_load_and_act(robot, task):
     from herd_robosuite.commands.reach import shipped_policy
 
-    policy = ReachPolicy(shipped_policy(robot))
-    assert policy.robot == robot and policy.algo == "ppo"
+    policy = ReachPolicy(shipped_policy(robot, task=task))
+    assert policy.robot == robot and policy.algo == "ppo" and policy.meta["env"]["task"] == task
     assert policy.meta["training"]["steps"] > 0
     env = policy.make_env()
     obs, _ = env.reset(seed=0)

@@ -8,11 +8,18 @@ from pathlib import Path
 ROBOTS = ("arm5", "kinova")
 
 
-def shipped_policy(robot: str, seed: int = 0) -> Path:
-    """The PPO policy shipped for ``robot`` (the one of the committed table)."""
+SHIPPED_TASKS = ("stationary", "arc")
+
+
+def shipped_policy(robot: str, seed: int = 0, task: str = "stationary") -> Path:
+    """A PPO policy shipped for ``robot``: sub-task 1 (``stationary`` goals, the committed
+    Table I) or sub-task 2 (``arc``: moving targets, continued from the sub-task-1 policy;
+    what ``herd reach follow`` runs)."""
     from importlib import resources
 
-    name = f"{robot}_ppo_seed{seed}.safetensors"
+    if task not in SHIPPED_TASKS:
+        raise ValueError(f"no shipped policies for task {task!r}; expected one of {SHIPPED_TASKS}")
+    name = f"{robot}_ppo_seed{seed}.safetensors" if task == "stationary" else f"{robot}_ppo_{task}_seed{seed}.safetensors"
     path = Path(str(resources.files("herd_robosuite.tasks.reach") / "policies" / name))
     if not path.is_file():
         raise FileNotFoundError(f"no shipped policy {name} (looked in {path.parent})")
@@ -85,7 +92,7 @@ def register(subparsers) -> None:
     source.add_argument("--csv", help="CSV recording: time, <marker>_x, <marker>_y, <marker>_z columns")
     follow.add_argument("--units", default="m", help="units of a CSV recording: m, cm or mm")
     follow.add_argument("--marker", default="Daphnee:WRIST")
-    follow.add_argument("--policy", help="policy file (default: the shipped PPO policy of --robot)")
+    follow.add_argument("--policy", help="policy file (default: the shipped sub-task-2 (arc) PPO policy of --robot)")
     follow.add_argument("--robot", choices=ROBOTS, help="robot of the shipped policy (default arm5)")
     follow.add_argument("--obstacle", type=float, nargs=3, metavar=("X", "Y", "Z"),
                         help="obstacle centre (default: beside the mapped path)")
@@ -127,11 +134,11 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _load(args):
+def _load(args, task: str = "stationary"):
     from herd_robosuite.reach.policy_io import ReachPolicy
 
     if not args.policy:
-        return ReachPolicy(shipped_policy(args.robot or "arm5"))
+        return ReachPolicy(shipped_policy(args.robot or "arm5", task=task))
     policy = ReachPolicy(args.policy)
     if args.robot and policy.robot != args.robot:
         raise ValueError(f"{args.policy} was trained on {policy.robot}, not {args.robot}")
@@ -159,7 +166,7 @@ def _follow(args: argparse.Namespace) -> int:
     from herd_robosuite.reach.evaluation import follow
     from herd_robosuite.reach.plots import plot_following, save_frames
 
-    policy = _load(args)
+    policy = _load(args, task="arc")
     arm = policy.make_env().arm
     path = args.c3d or args.csv
     traj = mocap.hand_trajectory(
