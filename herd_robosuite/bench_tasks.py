@@ -26,7 +26,7 @@ REPLAY_SQUEEZE = 0.3  # rad of extra flexion on the finger servos when the demo'
 REPLAY_FLEXION = tuple(f"{f}J{j}" for f in ("FF", "MF", "RF", "LF") for j in (2, 1, 0)) + ("THJ3", "THJ1")
 
 
-def replay_demo(env, squeeze: float = REPLAY_SQUEEZE) -> dict:
+def replay_demo(env, squeeze: float = REPLAY_SQUEEZE, perturb=None) -> dict:
     """Replay ``env``'s demonstration as servo targets from its first state; returns the episode's outcome.
 
     Demo frames are taken at the control rate (frame = round(step · fps / control_freq)),
@@ -48,7 +48,8 @@ def replay_demo(env, squeeze: float = REPLAY_SQUEEZE) -> dict:
         t = min(int(round(k * states.fps / env.control_freq)), states.num_frames - 1)
         target = states.hand_qpos[t].copy()
         target[flex] += squeeze * closure[t]
-        env.step(env.hand_action(target))
+        action = env.hand_action(target)
+        env.step(action if perturb is None else np.clip(perturb(action, k), -1.0, 1.0))
         lift = max(lift, float(env.sim.data.body_xpos[env.object_body_id][2] - env.object_start_pos[2]))
     return {"success": env.episode_success, "success_steps": env.success_steps, "max_lift_m": round(lift, 4)}
 
