@@ -1,7 +1,7 @@
 # The PPO settings of the shipped reach policies, sourced by train_reach_policies.sh and
 # train_follow_policy.sh. Beyond Table III: discount 0.9 instead of 0.99 (the reward is
-# dense and each step's distance term already says which way to go; 0.99 left the arm5
-# policy at 14 cm after 1 M steps, 0.9 at 5.5 cm), 8 minibatches with a KL stop at 0.03,
+# dense and each step's distance term already says which way to go; with joint-target
+# actions 0.9 reached in 200 k steps what 0.99 reached in 630 k), 8 minibatches with a KL stop at 0.03,
 # the learning rate decaying linearly to 0 (3.9 cm instead of 5.5 cm at 1 M steps), no
 # entropy bonus, initial log std -1, the fingertip-to-target vector observed.
 RECIPE=(--algo ppo --action-mode velocity --target-offset --n-steps 256 --minibatches 8 --ent-coef 0

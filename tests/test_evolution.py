@@ -102,7 +102,7 @@ def test_confinement_holds_end_effector():
 def test_end_effector_stays_inside_a_growing_box():
     """With the box half-open, the end effector stays within it (1 mm tolerance) under random actions."""
     space = load_space("sawyer")
-    env = make_env("Lift", "sawyer", space.alpha_of({"elbow_joint_range": 0.02}))
+    env = make_env("Lift", "sawyer", space.alpha_of({"elbow_joint_range": 0.02}), seed=0)  # cube placement fixed
     env.reset()
     model, data = env.sim.model._model, env.sim.data._data
     box = model.body("robot0_confinement_base").id
