@@ -19,7 +19,8 @@ def shipped_policy(robot: str, seed: int = 0, task: str = "stationary") -> Path:
 
     if task not in SHIPPED_TASKS:
         raise ValueError(f"no shipped policies for task {task!r}; expected one of {SHIPPED_TASKS}")
-    name = f"{robot}_ppo_seed{seed}.safetensors" if task == "stationary" else f"{robot}_ppo_{task}_seed{seed}.safetensors"
+    stem = f"{robot}_ppo" if task == "stationary" else f"{robot}_ppo_{task}"
+    name = f"{stem}_seed{seed}.safetensors"
     path = Path(str(resources.files("herd_robosuite.tasks.reach") / "policies" / name))
     if not path.is_file():
         raise FileNotFoundError(f"no shipped policy {name} (looked in {path.parent})")
@@ -116,7 +117,8 @@ def _train(args: argparse.Namespace) -> int:
     out = args.out or f"runs/reach/{args.robot}_{args.algo}_{args.task}_seed{args.seed}"
     cfg = TrainConfig(
         robot=args.robot, algo=args.algo, seed=args.seed, total_steps=args.steps, task=args.task,
-        n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr, lr_schedule=args.lr_schedule,
+        n_envs=args.n_envs, n_steps=args.n_steps, minibatches=args.minibatches, learning_rate=args.lr,
+        lr_schedule=args.lr_schedule,
         ent_coef=args.ent_coef, log_std_init=args.log_std_init, gamma=args.gamma, gae_lambda=args.gae_lambda,
         target_kl=args.target_kl, vec=args.vec,
         episode_steps=args.episode_steps, action_mode=args.action_mode,

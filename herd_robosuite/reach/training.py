@@ -195,8 +195,13 @@ def train(cfg: TrainConfig) -> dict:
         if name not in inspect.signature(ALGORITHMS[algo]).parameters:
             raise ValueError(f"{algo} has no {name} setting")
         params[name] = value
+    if cfg.log_std_init is not None:
+        params["policy_kwargs"]["log_std_init"] = cfg.log_std_init
+    params.update(cfg.overrides)
     initial_lr = params["learning_rate"]
     if cfg.lr_schedule == "linear":
+        if not isinstance(initial_lr, (int, float)):
+            raise ValueError("lr_schedule='linear' needs a number as the learning rate, not a schedule")
         params["learning_rate"] = functools.partial(_linear_schedule, initial_lr)
     elif cfg.lr_schedule != "constant":
         raise ValueError(f"lr_schedule must be 'constant' or 'linear', got {cfg.lr_schedule!r}")
@@ -204,9 +209,9 @@ def train(cfg: TrainConfig) -> dict:
     venv = VecNormalize(venv, norm_obs=True, norm_reward=True, clip_obs=OBS_CLIP, gamma=params["gamma"])
     random_rate = measure_random_steps(venv, cfg.random_steps, cfg.seed) if cfg.random_steps else None
 
-    if cfg.log_std_init is not None:
-        params["policy_kwargs"]["log_std_init"] = cfg.log_std_init
-    params.update(cfg.overrides)
+    numeric_params = {k: v for k, v in params.items() if isinstance(v, (int, float, str))}
+    if isinstance(initial_lr, (int, float)):
+        numeric_params["learning_rate"] = initial_lr
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=cfg.seed, verbose=0, device="cpu", **params)
     if cfg.init_policy:
         _copy_experience(model, venv, cfg.init_policy, algo)
@@ -214,8 +219,7 @@ def train(cfg: TrainConfig) -> dict:
 
     meta = {
         "algo": algo, "env": cfg.env_kwargs(), "seed": cfg.seed, "n_envs": n_envs,
-        "hyperparameters": dict({k: v for k, v in params.items() if isinstance(v, (int, float, str))},
-                                lr_schedule=cfg.lr_schedule, learning_rate=initial_lr),
+        "hyperparameters": dict(numeric_params, lr_schedule=cfg.lr_schedule),  # linear: the initial rate
         "init_policy": cfg.init_policy, "reward_floor": cfg.reward_floor,
     }
 
