@@ -7,3 +7,4 @@
 RECIPE=(--algo ppo --action-mode velocity --target-offset --n-steps 256 --minibatches 8 --ent-coef 0
         --log-std-init -1 --gamma 0.9 --target-kl 0.03 --lr-schedule linear --reward-floor -20
         --no-progress --json)
+export OMP_NUM_THREADS=1  # one thread per training: two run side by side on the 2-core machine

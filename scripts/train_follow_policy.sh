@@ -12,7 +12,6 @@ source scripts/reach_recipe.sh
 ROBOT=$1
 MINUTES=$2
 STEPS=${3:-1000000}
-export OMP_NUM_THREADS=1
 OUT=runs/reach/ship/${ROBOT}_arc_seed0
 # The recipe's settings, with a lower learning rate for the continued policy.
 .venv/bin/herd reach train --robot "$ROBOT" --seed 0 --steps "$STEPS" "${RECIPE[@]}" --lr 1e-4 \

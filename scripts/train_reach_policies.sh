@@ -12,7 +12,6 @@ source scripts/reach_recipe.sh
 ROBOT=$1
 MINUTES=$2
 STEPS=${3:-2000000}
-export OMP_NUM_THREADS=1
 for SEED in ${SEEDS:-0 1 2}; do
   OUT=runs/reach/ship/${ROBOT}_seed${SEED}
   .venv/bin/herd reach train --robot "$ROBOT" --seed "$SEED" --steps "$STEPS" "${RECIPE[@]}" \
