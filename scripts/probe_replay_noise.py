@@ -18,8 +18,6 @@ import sys
 
 import numpy as np
 
-N_ELBOW = 6  # the elbow servos come first among the hand's servos
-
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -33,13 +31,15 @@ def main(argv=None) -> int:
     from herd_robosuite.bench_tasks import replay_demo
     from herd_robosuite.evolution import make_env
     from herd_robosuite.handscene import QPOS_NAMES
+    from herd_robosuite.models.adroit import ELBOW_JOINTS
 
     env = make_env("HerdDexYCB", args.target, 0.0, scene=args.scene)
-    hand_start = env.action_dim - env.robots[0].gripper["right"].dof
+    hand_start = env.action_dim - env.robots[0].gripper["right"].dof  # the hand's servos follow the arm's command
+    n_elbow = len(ELBOW_JOINTS)  # the elbow servos come first among them (QPOS_NAMES order)
     groups = {
         "arm": slice(0, hand_start),
-        "elbow": slice(hand_start, hand_start + N_ELBOW),
-        "fingers": slice(hand_start + N_ELBOW, hand_start + len(QPOS_NAMES)),
+        "elbow": slice(hand_start, hand_start + n_elbow),
+        "fingers": slice(hand_start + n_elbow, hand_start + len(QPOS_NAMES)),
     }
     for name, dims in groups.items():
         for std in (float(v) for v in args.stds.split(",")):
