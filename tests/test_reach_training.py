@@ -167,3 +167,23 @@ def test_cli_follow_csv_writes_plot_and_frames(tmp_path, capsys, monkeypatch):
     assert figures["gap_frames"] == 1 and figures["frames"] == 20  # 0.97 s at 20 Hz
     assert (tmp_path / "follow" / "following.png").stat().st_size > 10_000
     assert (tmp_path / "follow" / "frames.png").is_file() and (tmp_path / "follow" / "following.gif").is_file()
+
+
+def test_selection_keeps_the_best_checkpoint_on_validation_goals(tmp_path):
+    from herd_robosuite.reach.selection import select_best
+
+    _run(tmp_path, "sel", "ppo", 1536, n_steps=64, checkpoint_every=512)
+    run = tmp_path / "sel"
+    selection = select_best(run, n_goals=3, seed=500)
+    scores = [c["mean_target_error_cm"] for c in selection["candidates"]]
+    assert len(scores) == 4  # three checkpoints and the final policy
+    assert selection["best"]["mean_target_error_cm"] == min(scores)
+    best = run / "best_policy.safetensors"
+    assert best.read_bytes() == open(selection["best"]["policy"], "rb").read()
+    rescored = evaluate(ReachPolicy(best), n_goals=3, seed=500, task="plane")
+    assert rescored["mean_target_error_cm"] == min(scores)
+    assert json.loads((run / "selection.json").read_text())["best"] == selection["best"]
+    with pytest.raises(ValueError, match="overlap the Table I goals"):
+        select_best(run, n_goals=10, seed=20_219_995)
+    with pytest.raises(FileNotFoundError, match="no checkpoints"):
+        select_best(tmp_path / "empty")

@@ -1,4 +1,4 @@
-"""``herd reach train|evaluate|follow``: reach with obstacle avoidance and hand following."""
+"""``herd reach train|evaluate|select|follow``: reach with obstacle avoidance and hand following."""
 from __future__ import annotations
 
 import argparse
@@ -87,6 +87,13 @@ def register(subparsers) -> None:
     evaluate.add_argument("--json", action="store_true")
     evaluate.set_defaults(func=_evaluate)
 
+    select = sub.add_parser("select", help="pick a run's best checkpoint on validation goals")
+    select.add_argument("--run", required=True, help="run folder of `herd reach train` (its --out)")
+    select.add_argument("--goals", type=int, default=300, help="validation goals per candidate")
+    select.add_argument("--seed", type=int, default=None, help="first validation goal seed (default 10000000)")
+    select.add_argument("--json", action="store_true")
+    select.set_defaults(func=_select)
+
     follow = sub.add_parser("follow", help="follow a motion-capture marker while avoiding the obstacle")
     source = follow.add_mutually_exclusive_group(required=True)
     source.add_argument("--c3d", help="C3D recording")
@@ -155,6 +162,16 @@ def _evaluate(args: argparse.Namespace) -> int:
     seed = EVAL_SEED if args.seed is None else args.seed
     emit(evaluate(policy, n_goals=args.goals, seed=seed, collisions=args.collisions, progress=not args.json),
          args.json)
+    return 0
+
+
+def _select(args: argparse.Namespace) -> int:
+    from herd_robosuite.cli import emit
+    from herd_robosuite.reach.selection import VALIDATION_SEED, select_best
+
+    seed = VALIDATION_SEED if args.seed is None else args.seed
+    selection = select_best(args.run, n_goals=args.goals, seed=seed, progress=not args.json)
+    emit({k: v for k, v in selection.items() if k != "candidates"}, args.json)
     return 0
 
 

@@ -1,0 +1,70 @@
+"""Picking a training run's policy on validation goals.
+
+A PPO policy wanders from one checkpoint to the next, even late in a run with a
+decaying learning rate: the shipped Kinova runs scored between 4.0 and 5.2 cm
+on the Table I goals at checkpoints 200 k steps apart. So the policy a run
+ships is its best checkpoint on *validation* goals, whose seeds never overlap
+the Table I goals, the way SB3's ``EvalCallback`` keeps a best model on a
+separate evaluation environment. ``select_best`` scores every checkpoint and
+the final policy, writes the scores to ``selection.json`` and copies the winner
+to ``best_policy.safetensors`` (atomically).
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+from tqdm.auto import tqdm
+
+from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate
+from herd_robosuite.reach.policy_io import ReachPolicy
+
+VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
+TABLE_I_GOALS = 100  # episodes of the Table I evaluation, whose seeds validation must avoid
+
+
+def candidates(run_dir: Path) -> list[Path]:
+    """The run's checkpoints in step order, then its final policy (if written)."""
+    found = sorted((run_dir / "checkpoints").glob("step_*.safetensors"))
+    final = run_dir / "policy.safetensors"
+    return found + ([final] if final.is_file() else [])
+
+
+def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_SEED,
+                progress: bool = False) -> dict:
+    """Score each candidate of ``run_dir`` on ``n_goals`` validation goals; keep the best.
+
+    The score is the mean final target error of the run's own task (lower is
+    better); the mean minimum clearance is recorded beside it.
+    """
+    run_dir = Path(run_dir)
+    if n_goals < 1:
+        raise ValueError(f"n_goals must be >= 1, got {n_goals}")
+    if seed < EVAL_SEED + TABLE_I_GOALS and EVAL_SEED < seed + n_goals:
+        raise ValueError(
+            f"validation seeds {seed}..{seed + n_goals - 1} overlap the Table I goals "
+            f"({EVAL_SEED}..{EVAL_SEED + TABLE_I_GOALS - 1}); choose another --seed"
+        )
+    files = candidates(run_dir)
+    if not files:
+        raise FileNotFoundError(f"{run_dir} has no checkpoints/step_*.safetensors and no policy.safetensors")
+    scores = []
+    for path in tqdm(files, desc="validating", disable=not progress):
+        policy = ReachPolicy(path)
+        result = evaluate(policy, n_goals=n_goals, seed=seed, task=policy.meta["env"]["task"])
+        scores.append({
+            "policy": str(path), "steps": policy.meta.get("steps"),
+            "mean_target_error_cm": result["mean_target_error_cm"],
+            "mean_min_clearance_cm": result["mean_min_clearance_cm"],
+        })
+    best = min(scores, key=lambda s: s["mean_target_error_cm"])
+    target = run_dir / "best_policy.safetensors"
+    tmp = target.with_name(target.name + ".tmp")
+    shutil.copyfile(best["policy"], tmp)
+    os.replace(tmp, target)
+    selection = {"validation_goals": n_goals, "validation_seed": seed, "best": best, "best_policy": str(target),
+                 "candidates": scores}
+    (run_dir / "selection.json").write_text(json.dumps(selection, indent=2))
+    return selection
