@@ -174,3 +174,25 @@ def test_robosuite_environment_is_registered_and_shares_the_task():
     _, reward, _, info = env.step(np.zeros(7))
     assert reward < 0 and {"R_T", "R_A", "R_O", "R_X", "target_distance"} <= set(info)
     env.close()
+
+
+def test_minimum_jerk_arcs_move_in_one_bounded_burst():
+    from herd_robosuite.tasks.reach import goals
+
+    assert goals.minimum_jerk(np.array([0.0, 0.5, 1.0, 2.0])) == pytest.approx([0.0, 0.5, 1.0, 1.0])
+    env = ReachEnv(robot="arm5", task="arc", episode_steps=60, arc_profile="minimum_jerk", max_target_speed=0.6)
+    cap = 0.6 * env.arm.control_dt
+    peaks = []
+    for seed in range(20):
+        env.reset(seed=seed)
+        steps = np.linalg.norm(np.diff(env._path, axis=0), axis=1)
+        moving = np.flatnonzero(steps > 1e-9)
+        assert moving.size and np.all(np.diff(moving) == 1)  # one burst: starts, moves, stops
+        assert moving[0] <= 60 // 5  # at most a short pause first
+        assert steps.max() <= cap * 1.01
+        peaks.append(steps.max())
+    assert np.median(peaks) > 0.4 * cap  # the fast movements are common, not rare
+    with pytest.raises(ValueError, match="arc profile"):
+        ReachEnv(task="arc", arc_profile="jerky")
+    with pytest.raises(ValueError, match="max_target_speed"):
+        ReachEnv(task="arc", max_target_speed=0.0)

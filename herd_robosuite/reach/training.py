@@ -60,6 +60,7 @@ class TrainConfig:
     observation: ObservationConfig = field(default_factory=ObservationConfig)
     reward: RewardConfig = field(default_factory=RewardConfig)
     episode_steps: int | None = None
+    arc_profile: str = "constant"  # arcs at one speed (the paper's) or "minimum_jerk" bursts (see goals.py)
     action_mode: str = "velocity"  # joint velocities (default) or joint targets
     collisions: bool = False  # arm-obstacle contacts during training (the paper: off)
     reward_floor: float | None = -20.0  # clip each step's training reward from below (None: no clip)
@@ -73,6 +74,7 @@ class TrainConfig:
     def env_kwargs(self) -> dict:
         return {
             "robot": self.robot, "task": self.task, "episode_steps": self.episode_steps,
+            "arc_profile": self.arc_profile,
             "action_mode": self.action_mode, "collisions": self.collisions,
             "observation": self.observation.as_dict(), "reward": self.reward.as_dict(),
         }

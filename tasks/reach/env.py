@@ -152,6 +152,8 @@ class ReachEnv(gym.Env):
         start_noise: float = 0.1,
         action_mode: str = "velocity",
         target_gain: float = 10.0,
+        arc_profile: str = "constant",
+        max_target_speed: float = 0.8,
         render_mode: str | None = None,
         render_size: tuple[int, int] = (320, 240),
     ):
@@ -169,6 +171,10 @@ class ReachEnv(gym.Env):
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
         self.action_mode = action_mode
         self.target_gain = float(target_gain)
+        self.arc_profile = goals.check_arc_profile(arc_profile)
+        if max_target_speed <= 0:
+            raise ValueError(f"max_target_speed must be > 0 (m/s), got {max_target_speed}")
+        self.max_target_speed = float(max_target_speed)  # peak of minimum-jerk arcs
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
@@ -359,7 +365,8 @@ class ReachEnv(gym.Env):
     def _draw_scene(self) -> tuple[np.ndarray, np.ndarray]:
         ws = self.arm.workspace
         if self.task == "arc":
-            path = goals.sample_arc(self.np_random, ws, self.episode_steps)
+            path = goals.sample_arc(self.np_random, ws, self.episode_steps, self.arc_profile,
+                                    self.max_target_speed * self.arm.control_dt)
             anchor = path[self.np_random.integers(len(path))]
         else:
             goal = goals.sample_goal(self.np_random, ws, planar=self.task == "plane")

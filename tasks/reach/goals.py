@@ -4,7 +4,13 @@
   (the paper's "z = 0 plane" start for high-DoF robots);
 * ``stationary``: sub-task 1, a fixed goal in 3-D with the obstacle near it;
 * ``arc``: sub-task 2, the target moves along an arc (a piece of a circle in a
-  random plane) during the episode, the obstacle near the arc.
+  random plane) during the episode, the obstacle near the arc. With the
+  ``constant`` profile it sweeps the arc at one speed over the whole episode
+  (the paper's arcs); with ``minimum_jerk`` it waits a moment, sweeps the arc
+  with the bell-shaped speed of a human reaching movement (Flash and Hogan's
+  minimum-jerk profile, peak 1.875x the mean speed) in a random share of the
+  episode, and holds the end point: a hand that moves in bursts and stops,
+  as the recorded wrist does.
 
 In every case the obstacle centre is drawn uniformly (in volume, or in area
 for the plane) within ``max_offset`` of a goal point, and in a share
@@ -21,12 +27,46 @@ import numpy as np
 from herd_robosuite.tasks.reach.robots import Workspace
 
 TASKS = ("plane", "stationary", "arc")
+ARC_PROFILES = ("constant", "minimum_jerk")
+MIN_JERK_PEAK = 1.875  # peak / mean speed of the minimum-jerk profile
 
 
 def check_task(task: str) -> str:
     if task not in TASKS:
         raise ValueError(f"unknown reach task {task!r}: expected one of {TASKS}")
     return task
+
+
+def check_arc_profile(profile: str) -> str:
+    if profile not in ARC_PROFILES:
+        raise ValueError(f"unknown arc profile {profile!r}: expected one of {ARC_PROFILES}")
+    return profile
+
+
+def minimum_jerk(tau: np.ndarray) -> np.ndarray:
+    """Share of the way covered at normalised time ``tau`` in [0, 1]: 10τ³ − 15τ⁴ + 6τ⁵."""
+    tau = np.clip(tau, 0.0, 1.0)
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
+
+
+def arc_phase(rng: np.random.Generator, n_points: int, profile: str, length: float,
+              max_step: float | None) -> np.ndarray:
+    """Share of the arc reached at each of ``n_points`` steps (0 at the start, 1 at the end).
+
+    ``minimum_jerk``: a pause of up to a fifth of the points, then the sweep over a
+    random number of steps, from the fewest that keep the peak step under
+    ``max_step`` (m) to 2.5 times that (where the points allow), so that the
+    fast movements a tracker falls behind on are common; then the end point holds.
+    """
+    check_arc_profile(profile)
+    if profile == "constant" or n_points < 3:
+        return np.linspace(0.0, 1.0, n_points)
+    pause = int(rng.integers(0, n_points // 5 + 1))
+    available = n_points - 1 - pause  # step intervals left for the sweep
+    slowest_allowed = 1 if max_step is None else int(np.ceil(MIN_JERK_PEAK * length / max_step))
+    shortest = min(max(slowest_allowed, 5), available)
+    duration = int(rng.integers(shortest, min(available, int(2.5 * shortest)) + 1))
+    return minimum_jerk((np.arange(n_points) - pause) / duration)
 
 
 def sample_goal(rng: np.random.Generator, ws: Workspace, planar: bool) -> np.ndarray:
@@ -68,8 +108,14 @@ def sample_obstacle(
     raise RuntimeError("could not place the obstacle; check max_offset and the workspace")
 
 
-def sample_arc(rng: np.random.Generator, ws: Workspace, n_points: int) -> np.ndarray:
-    """``n_points`` positions along an arc inside the workspace, shape (n_points, 3)."""
+def sample_arc(rng: np.random.Generator, ws: Workspace, n_points: int, profile: str = "constant",
+               max_step: float | None = None) -> np.ndarray:
+    """``n_points`` positions along an arc inside the workspace, shape (n_points, 3).
+
+    ``profile`` times the motion along it (see ``arc_phase``); ``max_step`` caps
+    a minimum-jerk arc's peak step (m), shortening the arc where the episode is
+    too short to sweep all of it that slowly.
+    """
     for _ in range(1000):
         centre = sample_goal(rng, ws, planar=False)
         radius = rng.uniform(0.05, 0.15)
@@ -79,7 +125,10 @@ def sample_arc(rng: np.random.Generator, ws: Workspace, n_points: int) -> np.nda
         v /= np.linalg.norm(v)
         start = rng.uniform(0, 2 * np.pi)
         sweep = rng.uniform(0.5 * np.pi, 1.5 * np.pi) * rng.choice([-1.0, 1.0])
-        phi = start + sweep * np.linspace(0.0, 1.0, n_points)
+        if profile == "minimum_jerk" and max_step is not None:
+            longest = max_step * (0.8 * n_points) / MIN_JERK_PEAK  # sweepable after the longest pause
+            sweep *= min(1.0, longest / (radius * abs(sweep)))
+        phi = start + sweep * arc_phase(rng, n_points, profile, radius * abs(sweep), max_step)
         points = centre + radius * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v)
         if all(ws.contains(p) for p in points):
             return points
