@@ -175,9 +175,10 @@ def test_selection_keeps_the_best_checkpoint_on_validation_goals(tmp_path):
     _run(tmp_path, "sel", "ppo", 1536, n_steps=64, checkpoint_every=512)
     run = tmp_path / "sel"
     selection = select_best(run, n_goals=3, seed=500)
-    scores = [c["mean_target_error_cm"] for c in selection["candidates"]]
+    scores = [c["score"] for c in selection["candidates"]]
+    assert {c["metric"] for c in selection["candidates"]} == {"mean_target_error_cm"}  # goals that stay put
     assert len(scores) == 4  # three checkpoints and the final policy
-    assert selection["best"]["mean_target_error_cm"] == min(scores)
+    assert selection["best"]["score"] == min(scores)
     best = run / "best_policy.safetensors"
     assert best.read_bytes() == open(selection["best"]["policy"], "rb").read()
     rescored = evaluate(ReachPolicy(best), n_goals=3, seed=500, task="plane")

@@ -21,12 +21,16 @@ def evaluate(
     policy: ReachPolicy, n_goals: int = 100, seed: int = EVAL_SEED, collisions: bool = False,
     task: str = "stationary", progress: bool = False,
 ) -> dict:
-    """Final target error and minimum clearance over ``n_goals`` random goals."""
+    """Final target error and minimum clearance over ``n_goals`` random goals.
+
+    Also the tracking error, the fingertip-to-target distance averaged over every
+    step of every episode: the figure of merit for moving (``arc``) targets.
+    """
     if n_goals < 1:
         raise ValueError(f"n_goals must be >= 1, got {n_goals}")
     env = policy.make_env(task=task, collisions=collisions)
     radius = env.arm.obstacle_radius
-    errors, clearances, inside = [], [], []
+    errors, clearances, inside, tracking = [], [], [], []
     for episode in tqdm(range(n_goals), desc="evaluating", disable=not progress):
         obs, info = env.reset(seed=seed + episode)
         inside.append(info["goal_inside_obstacle"])
@@ -35,6 +39,7 @@ def evaluate(
         while not done:
             obs, _, terminated, truncated, info = env.step(policy.act(obs))
             clearance = min(clearance, info["obstacle_distance"])
+            tracking.append(info["target_distance"])
             done = terminated or truncated
         errors.append(info["target_distance"])
         clearances.append(clearance)
@@ -51,6 +56,7 @@ def evaluate(
         "mean_target_error_outside_obstacle_cm": cm(errors[~inside].mean()) if (~inside).any() else None,
         "mean_target_error_inside_obstacle_cm": cm(errors[inside].mean()) if inside.any() else None,
         "goals_inside_obstacle": int(inside.sum()),
+        "mean_tracking_error_cm": cm(np.mean(tracking)),
         "mean_min_clearance_cm": cm(clearances.mean()),
         "min_min_clearance_cm": cm(clearances.min()),
         "obstacle_radius_cm": cm(radius),

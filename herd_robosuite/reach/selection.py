@@ -1,8 +1,9 @@
 """Picking a training run's policy on validation goals.
 
 A PPO policy wanders from one checkpoint to the next, even late in a run with a
-decaying learning rate: the shipped Kinova runs scored between 4.0 and 5.2 cm
-on the Table I goals at checkpoints 200 k steps apart. So the policy a run
+decaying learning rate: over the last 600 k of their 2 M steps, the checkpoints
+(200 k steps apart) of three Kinova runs scored between 4.0 and 5.7 cm on the
+Table I goals. So the policy a run
 ships is its best checkpoint on *validation* goals, whose seeds never overlap
 the Table I goals, the way SB3's ``EvalCallback`` keeps a best model on a
 separate evaluation environment. ``select_best`` scores every checkpoint and
@@ -36,8 +37,10 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
                 progress: bool = False) -> dict:
     """Score each candidate of ``run_dir`` on ``n_goals`` validation goals; keep the best.
 
-    The score is the mean final target error of the run's own task (lower is
-    better); the mean minimum clearance is recorded beside it.
+    The score (lower is better) is the mean final target error for goals that
+    stay put, and the mean tracking error over every step for moving (``arc``)
+    targets, each on the run's own task; the mean minimum clearance is recorded
+    beside it.
     """
     run_dir = Path(run_dir)
     if n_goals < 1:
@@ -53,13 +56,16 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     scores = []
     for path in tqdm(files, desc="validating", disable=not progress):
         policy = ReachPolicy(path)
-        result = evaluate(policy, n_goals=n_goals, seed=seed, task=policy.meta["env"]["task"])
+        task = policy.meta["env"]["task"]
+        result = evaluate(policy, n_goals=n_goals, seed=seed, task=task)
+        metric = "mean_tracking_error_cm" if task == "arc" else "mean_target_error_cm"
         scores.append({
-            "policy": str(path), "steps": policy.meta.get("steps"),
+            "policy": str(path), "steps": policy.meta.get("steps"), "metric": metric, "score": result[metric],
             "mean_target_error_cm": result["mean_target_error_cm"],
+            "mean_tracking_error_cm": result["mean_tracking_error_cm"],
             "mean_min_clearance_cm": result["mean_min_clearance_cm"],
         })
-    best = min(scores, key=lambda s: s["mean_target_error_cm"])
+    best = min(scores, key=lambda s: s["score"])
     target = run_dir / "best_policy.safetensors"
     tmp = target.with_name(target.name + ".tmp")
     shutil.copyfile(best["policy"], tmp)
