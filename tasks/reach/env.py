@@ -135,7 +135,13 @@ def build_observation(
 
 
 class ReachEnv(gym.Env):
-    """Reach a target with the fingertip while keeping the arm off a sphere."""
+    """Reach a target with the fingertip while keeping the arm off a sphere.
+
+    ``task="arc"`` moves the target along an arc: at one speed over the episode
+    (``arc_profile="constant"``, the paper's sub-task 2) or in one minimum-jerk
+    burst whose peak stays under ``max_target_speed`` (m/s), the way a recorded
+    hand moves (``"minimum_jerk"``, see ``goals.arc_phase``).
+    """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 20}
 
