@@ -184,6 +184,10 @@ def test_selection_keeps_the_best_checkpoint_on_validation_goals(tmp_path):
     rescored = evaluate(ReachPolicy(best), n_goals=3, seed=500, task="plane")
     assert rescored["mean_target_error_cm"] == min(scores)
     assert json.loads((run / "selection.json").read_text())["best"] == selection["best"]
+    # a rerun into the same folder that stops before the first run's last checkpoint
+    _run(tmp_path, "sel", "ppo", 512, n_steps=64, checkpoint_every=512)
+    rerun = select_best(run, n_goals=1, seed=500)["candidates"]
+    assert [c["steps"] for c in rerun] == [512, 512]  # its checkpoint and final policy, not the old ones
     with pytest.raises(ValueError, match="overlap the Table I goals"):
         select_best(run, n_goals=10, seed=20_219_995)
     with pytest.raises(FileNotFoundError, match="no checkpoints"):

@@ -20,17 +20,27 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate
-from herd_robosuite.reach.policy_io import ReachPolicy
+from herd_robosuite.reach.policy_io import ReachPolicy, read_policy_file
 
 VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
 TABLE_I_GOALS = 100  # episodes of the Table I evaluation, whose seeds validation must avoid
 
 
 def candidates(run_dir: Path) -> list[Path]:
-    """The run's checkpoints in step order, then its final policy (if written)."""
+    """The run's checkpoints in step order, then its final policy (if written).
+
+    A folder trained into twice keeps the first run's later checkpoints; only
+    files of the latest run (the final policy's ``run_id``, or the newest
+    checkpoint's if the run stopped early) are candidates.
+    """
     found = sorted((run_dir / "checkpoints").glob("step_*.safetensors"))
     final = run_dir / "policy.safetensors"
-    return found + ([final] if final.is_file() else [])
+    files = found + ([final] if final.is_file() else [])
+    if not files:
+        return []
+    latest = final if final.is_file() else max(found, key=lambda f: f.stat().st_mtime)
+    run_id = read_policy_file(latest)[0].get("run_id")
+    return [f for f in files if read_policy_file(f)[0].get("run_id") == run_id]
 
 
 def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_SEED,

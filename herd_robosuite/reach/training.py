@@ -16,6 +16,7 @@ import inspect
 import json
 import os
 import time
+import uuid
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -223,6 +224,7 @@ def train(cfg: TrainConfig) -> dict:
         "algo": algo, "env": cfg.env_kwargs(), "seed": cfg.seed, "n_envs": n_envs,
         "hyperparameters": dict(numeric_params, lr_schedule=cfg.lr_schedule),  # linear: the initial rate
         "init_policy": cfg.init_policy, "reward_floor": cfg.reward_floor,
+        "run_id": uuid.uuid4().hex,  # tells this run's checkpoints from a rerun's in the same folder
     }
 
     def save(rel_path: Path, extra: dict | None = None) -> Path:
