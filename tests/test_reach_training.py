@@ -2,6 +2,7 @@
 import json
 import numpy as np
 import pytest
+import torch
 
 from herd_robosuite.bridge import BridgeLimits
 from herd_robosuite.reach.algorithms import check_algo, hyperparameters
@@ -180,7 +181,11 @@ def test_selection_keeps_the_best_checkpoint_on_validation_goals(tmp_path):
     assert len(scores) == 4  # three checkpoints and the final policy
     assert selection["best"]["score"] == min(scores)
     best = run / "best_policy.safetensors"
-    assert best.read_bytes() == open(selection["best"]["policy"], "rb").read()
+    best_meta, best_tensors = read_policy_file(best)
+    chosen_meta, chosen_tensors = read_policy_file(selection["best"]["policy"])
+    assert all(torch.equal(best_tensors[k], chosen_tensors[k]) for k in chosen_tensors)
+    assert best_meta["selection"]["best"] == selection["best"] and best_meta["training"]["steps"] == 1536
+    assert best_meta["steps"] == chosen_meta["steps"]
     rescored = evaluate(ReachPolicy(best), n_goals=3, seed=500, task="plane")
     assert rescored["mean_target_error_cm"] == min(scores)
     assert json.loads((run / "selection.json").read_text())["best"] == selection["best"]
@@ -192,3 +197,25 @@ def test_selection_keeps_the_best_checkpoint_on_validation_goals(tmp_path):
         select_best(run, n_goals=10, seed=20_219_995)
     with pytest.raises(FileNotFoundError, match="no checkpoints"):
         select_best(tmp_path / "empty")
+
+
+def test_experience_copy_into_a_wider_observation_acts_as_before(tmp_path):
+    from herd_robosuite.tasks.reach.env import ObservationConfig
+
+    _, first = _run(tmp_path, "narrow", "ppo", 1024, n_steps=64)
+    wide = ObservationConfig(target_offset=True, target_velocity=True)
+    _, copied = _run(tmp_path, "wide", "ppo", 0, n_steps=64, observation=wide,  # copied, not trained
+                     init_policy=str(tmp_path / "narrow" / "policy.safetensors"))
+    narrow_env, wide_env = first.make_env(), copied.make_env()
+    assert wide_env.observation_space.shape[0] == narrow_env.observation_space.shape[0] + 6
+    first_layer = copied.state_dict()["mlp_extractor.policy_net.0.weight"]
+    assert first_layer[:, -6:].abs().max() == 0 and first_layer[:, :-6].abs().max() > 0
+    obs_n, _ = narrow_env.reset(seed=3)
+    obs_w, _ = wide_env.reset(seed=3)
+    for _ in range(10):  # same start, same actions: the new inputs do not change the copied policy
+        a_n, a_w = first.act(obs_n), copied.act(obs_w)
+        assert np.allclose(a_n, a_w, atol=1e-3)  # the statistics take in the first reset's observations
+        obs_n, *_ = narrow_env.step(a_n)
+        obs_w, *_ = wide_env.step(a_w)
+    with pytest.raises(ValueError, match="lacks"):  # the other way round drops an input the policy uses
+        _run(tmp_path, "back", "ppo", 64, n_steps=8, init_policy=str(tmp_path / "wide" / "policy.safetensors"))

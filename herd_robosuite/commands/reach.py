@@ -60,6 +60,8 @@ def register(subparsers) -> None:
     train.add_argument("--no-distances", action="store_true", help="drop d_T and d_O from the observation")
     train.add_argument("--obstacle-offset", action="store_true",
                        help="add the vector from the arm's nearest point to the obstacle centre to the observation")
+    train.add_argument("--target-velocity", action="store_true",
+                       help="observe the target's velocity (beyond the paper; lets a tracker feed it forward)")
     train.add_argument("--target-offset", action="store_true",
                        help="add the fingertip-to-target vector to the observation (beyond the paper)")
     for name, default in (("c1", 1500.0), ("c2", 10.0), ("c3", 200.0), ("c4", 0.01),
@@ -133,7 +135,8 @@ def _train(args: argparse.Namespace) -> int:
         episode_steps=args.episode_steps, arc_profile=args.arc_profile, action_mode=args.action_mode,
         collisions=args.train_collisions, reward_floor=None if args.no_reward_floor else args.reward_floor, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,
-                                      target_offset=args.target_offset, obstacle_offset=args.obstacle_offset),
+                                      target_offset=args.target_offset, obstacle_offset=args.obstacle_offset,
+                                      target_velocity=args.target_velocity),
         reward=RewardConfig(c1=args.c1, c2=args.c2, c3=args.c3, c4=args.c4, delta=args.delta, p=args.p,
                             d_ref=args.d_ref),
         out_dir=out, init_policy=args.init_policy, checkpoint_every=args.checkpoint_every,

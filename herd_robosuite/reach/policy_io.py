@@ -45,6 +45,18 @@ def save_policy(path: str | Path, policy: torch.nn.Module, meta: dict, obs_mean=
     return path
 
 
+def copy_policy_file(source: str | Path, target: str | Path, extra_meta: dict) -> Path:
+    """Copy a policy file with ``extra_meta`` merged into its metadata (atomically)."""
+    meta, tensors = read_policy_file(source)
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(target.name + ".tmp")
+    save_file(tensors, str(tmp), metadata={"format": FORMAT, "meta": json.dumps(dict(meta, **extra_meta))})
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, target)
+    return target
+
+
 def read_policy_file(path: str | Path) -> tuple[dict, dict]:
     """(metadata, tensors) of a policy file, with a clear error for anything else."""
     path = Path(path)

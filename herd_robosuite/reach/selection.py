@@ -8,19 +8,18 @@ ships is its best checkpoint on *validation* goals, whose seeds never overlap
 the Table I goals, the way SB3's ``EvalCallback`` keeps a best model on a
 separate evaluation environment. ``select_best`` scores every checkpoint and
 the final policy, writes the scores to ``selection.json`` and copies the winner
-to ``best_policy.safetensors`` (atomically).
+to ``best_policy.safetensors`` (atomically), with the selection and the run's
+training summary added to its metadata.
 """
 from __future__ import annotations
 
 import json
-import os
-import shutil
 from pathlib import Path
 
 from tqdm.auto import tqdm
 
 from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate
-from herd_robosuite.reach.policy_io import ReachPolicy, read_policy_file
+from herd_robosuite.reach.policy_io import ReachPolicy, copy_policy_file, read_policy_file
 
 VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
 TABLE_I_GOALS = 100  # episodes of the Table I evaluation, whose seeds validation must avoid
@@ -77,10 +76,12 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
         })
     best = min(scores, key=lambda s: s["score"])
     target = run_dir / "best_policy.safetensors"
-    tmp = target.with_name(target.name + ".tmp")
-    shutil.copyfile(best["policy"], tmp)
-    os.replace(tmp, target)
-    selection = {"validation_goals": n_goals, "validation_seed": seed, "best": best, "best_policy": str(target),
-                 "candidates": scores}
+    chosen = {"validation_goals": n_goals, "validation_seed": seed, "best": best}
+    provenance = {"selection": chosen}
+    summary = run_dir / "summary.json"
+    if summary.is_file():  # the run's own figures travel with the checkpoint picked from it
+        provenance["training"] = json.loads(summary.read_text())
+    copy_policy_file(best["policy"], target, provenance)
+    selection = dict(chosen, best_policy=str(target), candidates=scores)
     (run_dir / "selection.json").write_text(json.dumps(selection, indent=2))
     return selection

@@ -217,7 +217,7 @@ def train(cfg: TrainConfig) -> dict:
         numeric_params["learning_rate"] = initial_lr
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=cfg.seed, verbose=0, device="cpu", **params)
     if cfg.init_policy:
-        _copy_experience(model, venv, cfg.init_policy, algo)
+        _copy_experience(model, venv, cfg.init_policy, algo, cfg)
     model.set_logger(configure(str(out / "logs"), ["csv", "tensorboard"]))
 
     meta = {
@@ -260,20 +260,61 @@ def _linear_schedule(initial: float, progress_remaining: float) -> float:
     return initial * progress_remaining
 
 
-def _copy_experience(model, venv: VecNormalize, path: str, algo: str) -> None:
-    """Start from an earlier policy: same weights, same observation statistics."""
+def _copy_experience(model, venv: VecNormalize, path: str, algo: str, cfg: TrainConfig) -> None:
+    """Start from an earlier policy: same weights, same observation statistics.
+
+    The new run may observe more than the old one (e.g. ``target_velocity`` on
+    top of a sub-task-1 policy): the old blocks keep their weights and
+    statistics, the new inputs start with zero weights (unit statistics), so the
+    copied policy acts exactly as before until it learns to use them.
+    """
     meta, tensors = read_policy_file(path)
     if check_algo(meta["algo"]) != algo:
         raise ValueError(f"{path} holds a {meta['algo']} policy; cannot continue it with {algo}")
+    if meta["env"]["robot"] != cfg.robot:
+        raise ValueError(f"{path} was trained on {meta['env']['robot']}; cannot continue it on {cfg.robot}")
+    columns = _copied_columns(meta["env"], cfg)
     state = {k[len("policy."):]: v for k, v in tensors.items() if k.startswith("policy.")}
+    current = model.policy.state_dict()
+    n_old, n_new = len(columns), venv.observation_space.shape[0]
+    for key, value in state.items():
+        target = current.get(key)
+        if n_new != n_old and target is not None and value.ndim == 2 and value.shape[1] == n_old \
+                and tuple(target.shape) == (value.shape[0], n_new):  # a first layer: one column per input
+            widened = torch.zeros_like(target)
+            widened[:, columns] = value.to(target.dtype)
+            state[key] = widened
     try:
         model.policy.load_state_dict(state)
     except RuntimeError as err:
         raise ValueError(f"{path} does not fit this environment's observation/action sizes ({err})") from None
     if "obs_rms.mean" in tensors:
-        venv.obs_rms.mean = tensors["obs_rms.mean"].numpy().copy()
-        venv.obs_rms.var = tensors["obs_rms.var"].numpy().copy()
+        mean, var = np.zeros_like(venv.obs_rms.mean), np.ones_like(venv.obs_rms.var)
+        mean[columns], var[columns] = tensors["obs_rms.mean"].numpy(), tensors["obs_rms.var"].numpy()
+        venv.obs_rms.mean, venv.obs_rms.var = mean, var
         venv.obs_rms.count = 1e4  # trust the copied statistics; keep updating them
+
+
+def _copied_columns(old_env: dict, cfg: TrainConfig) -> np.ndarray:
+    """Where each observation entry of the old policy sits in this run's observation."""
+    old_obs = ObservationConfig(**old_env.get("observation", {}))
+    new_obs = cfg.observation
+    probe = ReachEnv(robot=old_env["robot"], observation=old_obs)
+    old_layout = probe.layout
+    probe.close()
+    probe = ReachEnv(robot=cfg.robot, observation=new_obs)
+    new_layout = probe.layout
+    probe.close()
+    starts, offset = {}, 0
+    for name, size in new_layout:
+        starts[name] = (offset, size)
+        offset += size
+    columns = []
+    for name, size in old_layout:
+        if starts.get(name, (None, None))[1] != size:
+            raise ValueError(f"the copied policy observes {name!r}, which this run's observation lacks")
+        columns.extend(range(starts[name][0], starts[name][0] + size))
+    return np.array(columns, dtype=int)
 
 
 def _recent_episode_mean(model, key: str, last: int = 100) -> float | None:

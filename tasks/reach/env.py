@@ -49,16 +49,21 @@ class ObservationConfig:
     angles; ball joints always give their raw quaternion. ``distances``: append
     d_T and d_O. ``target_offset``: append the fingertip-to-target vector;
     ``obstacle_offset``: append the vector from the arm's point nearest the
-    obstacle to the obstacle centre (the direction that d_O is measured in).
-    Both are additions beyond the paper's set (off unless asked for); d_O alone
-    says how near the obstacle is but not where, which the policy would have
-    to work out through the arm's forward kinematics.
+    obstacle to the obstacle centre (the direction that d_O is measured in);
+    ``target_velocity``: append the target's velocity over the last control
+    step (m/s; zero for goals that stay put). All three are additions beyond
+    the paper's set (off unless asked for): d_O alone says how near the
+    obstacle is but not where, which the policy would have to work out through
+    the arm's forward kinematics, and a tracker that sees only where the target
+    is falls behind a moving one by speed/gain, where one that sees its
+    velocity can feed it forward.
     """
 
     cos_sin: bool = True
     distances: bool = True
     target_offset: bool = False
     obstacle_offset: bool = False
+    target_velocity: bool = False
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -83,6 +88,8 @@ def observation_layout(arm: ArmSpec, model: mujoco.MjModel, config: ObservationC
         layout.append(("target_offset", 3))
     if config.obstacle_offset:
         layout.append(("obstacle_offset", 3))
+    if config.target_velocity:
+        layout.append(("target_velocity", 3))
     return layout
 
 
@@ -109,7 +116,7 @@ def arm_obstacle_distance(model, data, link_geoms, obstacle_geom: int, obstacle_
 def build_observation(
     model, data, joints, config: ObservationConfig, target: np.ndarray, obstacle: np.ndarray,
     fingertip: np.ndarray, d_target: float, d_obstacle: float, qvel: np.ndarray | None = None,
-    nearest_arm_point: np.ndarray | None = None,
+    nearest_arm_point: np.ndarray | None = None, target_velocity: np.ndarray | None = None,
 ) -> np.ndarray:
     """The observation vector in ``observation_layout`` order (shared by both environments)."""
     qpos = data.qpos
@@ -131,6 +138,10 @@ def build_observation(
         if nearest_arm_point is None:
             raise ValueError("the obstacle_offset observation needs the arm's nearest point to the obstacle")
         parts.append(np.asarray(obstacle) - np.asarray(nearest_arm_point))
+    if config.target_velocity:
+        if target_velocity is None:
+            raise ValueError("the target_velocity observation needs the target's velocity")
+        parts.append(target_velocity)
     return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts]).astype(np.float32)
 
 
@@ -213,6 +224,7 @@ class ReachEnv(gym.Env):
 
         self._path = np.zeros((1, 3))
         self._t = 0
+        self._target_velocity = np.zeros(3)
 
     # -- configuration -------------------------------------------------------------
     def set_collisions(self, enabled: bool) -> None:
@@ -275,6 +287,7 @@ class ReachEnv(gym.Env):
             self._path, obstacle = self._draw_scene()
         self.data.mocap_pos[self._obstacle_body] = obstacle
         self._t = 0
+        self._target_velocity[:] = 0.0
         self.data.mocap_pos[self._target_body] = self._path[0]
         mujoco.mj_forward(self.model, self.data)
         d_target, d_obstacle = self.target_distance(), self.obstacle_distance()
@@ -382,7 +395,7 @@ class ReachEnv(gym.Env):
     def _observation(self, d_target: float, d_obstacle: float) -> np.ndarray:
         return build_observation(
             self.model, self.data, self._joints, self.obs_config, self.target, self.obstacle, self.fingertip,
-            d_target, d_obstacle, nearest_arm_point=self._nearest_arm_point,
+            d_target, d_obstacle, nearest_arm_point=self._nearest_arm_point, target_velocity=self._target_velocity,
         )
 
     def observe(self) -> np.ndarray:
@@ -394,7 +407,9 @@ class ReachEnv(gym.Env):
         self._t += 1
         if self._t >= self.episode_steps:
             return False
+        previous = self.target
         self.data.mocap_pos[self._target_body] = self._path[min(self._t, len(self._path) - 1)]
+        self._target_velocity[:] = (self.target - previous) / self.arm.control_dt
         return True
 
     def _info(self, terms: dict | None, d_target: float, d_obstacle: float) -> dict:

@@ -147,7 +147,7 @@ class HerdReachKinova(ManipulationEnv):
         return build_observation(
             self.sim.model._model, data, self._joints, self.obs_config, self.target, self.obstacle,
             self.fingertip, self.target_distance(), self.obstacle_distance(), qvel=data.qvel[self._dofs],
-            nearest_arm_point=self._nearest_arm_point,
+            nearest_arm_point=self._nearest_arm_point, target_velocity=np.zeros(3),  # goals stay put here
         )
 
     # -- robosuite hooks -----------------------------------------------------------
