@@ -62,6 +62,13 @@ def robosuite_throughput(steps: int = 300) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def budget(meta: dict) -> tuple[int, float]:
+    """Env steps and wall time behind a policy, over every stage it was continued from."""
+    stages = list(meta.get("lineage", [])) + [{"steps": meta.get("steps"),
+                                                 "run_wall_time_s": meta.get("training", {}).get("wall_time_s")}]
+    return (sum(int(s["steps"] or 0) for s in stages), sum(float(s["run_wall_time_s"] or 0) for s in stages))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
@@ -87,6 +94,8 @@ def main(argv=None) -> int:
             figures = evaluate(policy, n_goals=goals)
             figures["training"] = policy.meta.get("training", {})
             figures["steps"] = policy.meta.get("steps")
+            figures["steps_all_stages"], figures["wall_time_all_stages_s"] = budget(policy.meta)
+            figures["stages"] = len(policy.meta.get("lineage", [])) + 1
             rows.append(figures)
             print(robot, seed, figures["mean_target_error_cm"], figures["mean_min_clearance_cm"], flush=True)
         if rows:
@@ -102,7 +111,10 @@ def main(argv=None) -> int:
             traj = mocap.hand_trajectory(wrist, "Daphnee:WRIST", 1 / arm.control_dt, arm.workspace.follow_centre,
                                          arm.workspace.follow_half_extent)
             results["following"][robot] = dict(follow(policy, traj["mapped"])["figures"],
-                                               training=policy.meta.get("training", {}))
+                                               training=policy.meta.get("training", {}),
+                                               steps=policy.meta.get("steps"),
+                                               observation=policy.meta["env"].get("observation", {}),
+                                               arc_profile=policy.meta["env"].get("arc_profile", "constant"))
             print(robot, "follow", results["following"][robot], flush=True)
         results["throughput"][f"ReachEnv {robot} (1 env, random actions)"] = round(env_throughput(robot), 1)
     if not args.quick:
@@ -125,23 +137,27 @@ def render_table(results: dict, goals: int) -> str:
         "",
         f"## Table I equivalent ({goals} random goals, goals inside the obstacle included), PPO",
         "",
-        "| robot | seed | steps | mean target error (cm) | median (cm) | goals inside obstacle | "
+        "Steps and wall time count every training stage behind the policy (a continued run adds",
+        "its predecessor's); the wall time is that of whole runs, beyond the checkpoint picked.",
+        "",
+        "| robot | seed | steps | stages | mean target error (cm) | median (cm) | goals inside obstacle | "
         "error on those (cm) | mean min clearance (cm) | episodes penetrating | steps/s random | "
         "steps/s training | wall time (min) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for robot, block in results["table_i"].items():
         for row in block["seeds"]:
             t = row["training"]
             lines.append(
-                f"| {robot} | {t.get('seed', '?')} | {row['steps']} | {row['mean_target_error_cm']} | "
+                f"| {robot} | {t.get('seed', '?')} | {row['steps_all_stages']} | {row['stages']} | "
+                f"{row['mean_target_error_cm']} | "
                 f"{row['median_target_error_cm']} | {row['goals_inside_obstacle']} | "
                 f"{row['mean_target_error_inside_obstacle_cm']} | {row['mean_min_clearance_cm']} | "
                 f"{row['episodes_penetrating_obstacle']} | {t.get('random_action_steps_per_s')} | "
-                f"{t.get('training_steps_per_s')} | {round(t.get('wall_time_s', 0) / 60, 1)} |"
+                f"{t.get('training_steps_per_s')} | {round(row['wall_time_all_stages_s'] / 60, 1)} |"
             )
         lines.append(
-            f"| **{robot} mean of {len(block['seeds'])} seeds** | | | **{block['mean_target_error_cm']}** | | | | "
+            f"| **{robot} mean of {len(block['seeds'])} seeds** | | | | **{block['mean_target_error_cm']}** | | | | "
             f"**{block['mean_min_clearance_cm']}** | | | | |"
         )
     lines += ["", "Paper (Table I, 5 M steps): 5-DoF arm 11.2 cm, Kinova 15.2 cm.", "",
@@ -149,11 +165,11 @@ def render_table(results: dict, goals: int) -> str:
               "With the shipped sub-task-2 policy (`ROBOT_ppo_arc_seed0`: arcs, continued from the",
               "seed-0 sub-task-1 policy above).", "",
               "| robot | frames at control rate | mean tracking error (cm) | max (cm) | min clearance (cm) | "
-              "penetrated | arc training steps | wall time (min) |", "|---|---|---|---|---|---|---|---|"]
+              "penetrated | arc-stage steps | arc-stage wall time (min) |", "|---|---|---|---|---|---|---|---|"]
     for robot, f in results["following"].items():
         t = f.get("training", {})
         lines.append(f"| {robot} | {f['frames']} | {f['mean_tracking_error_cm']} | {f['max_tracking_error_cm']} | "
-                     f"{f['min_clearance_cm']} | {f['obstacle_penetrated']} | {t.get('steps')} | "
+                     f"{f['min_clearance_cm']} | {f['obstacle_penetrated']} | {f['steps']} | "
                      f"{round(t.get('wall_time_s', 0) / 60, 1)} |")
     lines += ["", "## Environment throughput (env steps/s, one environment, random actions)", "",
               "| environment | steps/s |", "|---|---|"]

@@ -97,6 +97,8 @@ def test_policy_file_round_trip_and_experience_copy(tmp_path):
     first = str(tmp_path / "first" / "policy.safetensors")
     _, copied = _run(tmp_path, "copy", "ppo", 512, n_steps=64, init_policy=first)
     assert copied.meta["init_policy"] == first
+    assert copied.meta["lineage"] == [{"policy": "policy.safetensors", "task": "plane", "steps": 1024,
+                                       "run_wall_time_s": policy.meta["training"]["wall_time_s"]}]
     with pytest.raises(ValueError, match="cannot continue"):
         _run(tmp_path, "wrong", "a2c", 100, init_policy=str(tmp_path / "first" / "policy.safetensors"))
 

@@ -226,6 +226,8 @@ def train(cfg: TrainConfig) -> dict:
         "init_policy": cfg.init_policy, "reward_floor": cfg.reward_floor,
         "run_id": uuid.uuid4().hex,  # tells this run's checkpoints from a rerun's in the same folder
     }
+    if cfg.init_policy:
+        meta["lineage"] = lineage_of(cfg.init_policy)
 
     def save(rel_path: Path, extra: dict | None = None) -> Path:
         return save_policy(out / rel_path, model.policy, dict(meta, **(extra or {}), steps=model.num_timesteps),
@@ -253,6 +255,20 @@ def train(cfg: TrainConfig) -> dict:
     (out / "config.json").write_text(json.dumps(_jsonable(asdict(cfg)), indent=2))
     venv.close()
     return summary
+
+
+def lineage_of(path: str | Path) -> list[dict]:
+    """The training stages behind a policy file, oldest first, the file's own stage last.
+
+    Each stage records its task, the steps of the policy it handed on and the
+    wall time of its whole run, so a continued policy's full budget stays known
+    after the files it came from are replaced.
+    """
+    meta, _ = read_policy_file(path)
+    training = meta.get("training", {})
+    stage = {"policy": Path(path).name, "task": meta["env"].get("task"), "steps": meta.get("steps"),
+             "run_wall_time_s": training.get("wall_time_s")}
+    return list(meta.get("lineage", [])) + [stage]
 
 
 def _linear_schedule(initial: float, progress_remaining: float) -> float:
