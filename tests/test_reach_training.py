@@ -221,3 +221,17 @@ def test_experience_copy_into_a_wider_observation_acts_as_before(tmp_path):
         obs_w, *_ = wide_env.step(a_w)
     with pytest.raises(ValueError, match="lacks"):  # the other way round drops an input the policy uses
         _run(tmp_path, "back", "ppo", 64, n_steps=8, init_policy=str(tmp_path / "wide" / "policy.safetensors"))
+
+
+def test_arc_runs_are_selected_on_synthetic_follow_episodes(tmp_path):
+    from herd_robosuite.reach.evaluation import evaluate_tracking
+    from herd_robosuite.reach.selection import select_best
+
+    train(TrainConfig(algo="ppo", total_steps=512, n_steps=64, out_dir=str(tmp_path / "arc"),
+                      arc_profile="minimum_jerk", **dict(QUICK, task="arc")))
+    policy = ReachPolicy(tmp_path / "arc" / "policy.safetensors")
+    figures = evaluate_tracking(policy, n_paths=2, seed=700, settle_steps=5)
+    assert figures["paths"] == 2 and figures["mean_tracking_error_cm"] > 0
+    assert figures == evaluate_tracking(policy, n_paths=2, seed=700, settle_steps=5)  # same paths, same figures
+    selection = select_best(tmp_path / "arc", n_goals=20, seed=700)
+    assert selection["best"]["metric"] == "mean_tracking_error_cm"

@@ -13,6 +13,7 @@ from tqdm.auto import tqdm
 
 from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
+from herd_robosuite.tasks.reach import goals
 
 EVAL_SEED = 20_220_000  # goals of the Table I evaluation: episode i uses seed EVAL_SEED + i
 
@@ -180,6 +181,36 @@ def follow(
         "settle_steps": settle_steps,
         "frames": frames,
         "control_dt": env.arm.control_dt,
+    }
+
+
+def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_SEED, settle_steps: int = 40,
+                      progress: bool = False) -> dict:
+    """``follow`` on ``n_paths`` arcs of the policy's own training distribution.
+
+    Each arc gets the obstacle that ``follow`` places beside a recording, and the
+    first point is held for ``settle_steps``, so this is the motion-capture test
+    on synthetic paths: what a sub-task-2 policy is selected on, never the
+    recording itself.
+    """
+    if n_paths < 1:
+        raise ValueError(f"n_paths must be >= 1, got {n_paths}")
+    env = policy.make_env(task="arc")
+    max_step = env.max_target_speed * env.arm.control_dt
+    errors, clearances, penetrated = [], [], 0
+    for i in tqdm(range(n_paths), desc="tracking", disable=not progress):
+        rng = np.random.default_rng(seed + i)
+        path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
+        figures = follow(policy, path, settle_steps=settle_steps)["figures"]
+        errors.append(figures["mean_tracking_error_cm"])
+        clearances.append(figures["min_clearance_cm"])
+        penetrated += figures["obstacle_penetrated"]
+    env.close()
+    return {
+        "paths": n_paths,
+        "mean_tracking_error_cm": round(float(np.mean(errors)), 2),
+        "mean_min_clearance_cm": round(float(np.mean(clearances)), 2),
+        "paths_penetrating_obstacle": int(penetrated),
     }
 
 

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate
+from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate, evaluate_tracking
 from herd_robosuite.reach.policy_io import ReachPolicy, copy_policy_file, read_policy_file
 
 VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
@@ -47,9 +47,9 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     """Score each candidate of ``run_dir`` on ``n_goals`` validation goals; keep the best.
 
     The score (lower is better) is the mean final target error for goals that
-    stay put, and the mean tracking error over every step for moving (``arc``)
-    targets, each on the run's own task; the mean minimum clearance is recorded
-    beside it.
+    stay put, and for sub-task-2 (``arc``) runs the mean tracking error of
+    ``evaluate_tracking`` over ``n_goals // 10`` arcs (each a whole follow
+    episode); the mean minimum clearance is recorded beside it.
     """
     run_dir = Path(run_dir)
     if n_goals < 1:
@@ -65,15 +65,14 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     scores = []
     for path in tqdm(files, desc="validating", disable=not progress):
         policy = ReachPolicy(path)
-        task = policy.meta["env"]["task"]
-        result = evaluate(policy, n_goals=n_goals, seed=seed, task=task)
-        metric = "mean_tracking_error_cm" if task == "arc" else "mean_target_error_cm"
-        scores.append({
-            "policy": str(path), "steps": policy.meta.get("steps"), "metric": metric, "score": result[metric],
-            "mean_target_error_cm": result["mean_target_error_cm"],
-            "mean_tracking_error_cm": result["mean_tracking_error_cm"],
-            "mean_min_clearance_cm": result["mean_min_clearance_cm"],
-        })
+        if policy.meta["env"]["task"] == "arc":
+            result = evaluate_tracking(policy, n_paths=max(1, n_goals // 10), seed=seed)
+            metric = "mean_tracking_error_cm"
+        else:
+            result = evaluate(policy, n_goals=n_goals, seed=seed, task=policy.meta["env"]["task"])
+            metric = "mean_target_error_cm"
+        scores.append(dict({"policy": str(path), "steps": policy.meta.get("steps"), "metric": metric,
+                            "score": result[metric]}, **{k: v for k, v in result.items() if k.startswith("mean_")}))
     best = min(scores, key=lambda s: s["score"])
     target = run_dir / "best_policy.safetensors"
     chosen = {"validation_goals": n_goals, "validation_seed": seed, "best": best}
