@@ -9,6 +9,8 @@
 #   scripts/train_reach_policies.sh arm5 12.5 2000000
 #   scripts/train_reach_policies.sh kinova 19 2000000 (1 M steps left Kinova at 5.0 cm), then
 #   CONTINUE=1 scripts/train_reach_policies.sh kinova 20 1600000
+# The arm5 policies and the first Kinova stage predate the selection step: they are the
+# runs' final policies (the script then copied policy.safetensors).
 # The settings are scripts/reach_recipe.sh's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
