@@ -40,8 +40,9 @@ def test_ppo_return_improves(tmp_path):
 
 @pytest.mark.slow
 def test_a2c_return_improves(tmp_path):
-    _improves(tmp_path, "a2c", 40_000, ent_coef=0.0, log_std_init=-1.5, learning_rate=1e-3,
-              overrides={"n_steps": 32})
+    # The recipe's discount (0.9): at the table's 0.99 A2C does not improve within this budget.
+    _improves(tmp_path, "a2c", 40_000, ent_coef=0.0, log_std_init=-1.5, learning_rate=7e-4, gamma=0.9,
+              overrides={"n_steps": 16})
 
 
 @pytest.mark.slow
