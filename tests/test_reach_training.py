@@ -76,9 +76,10 @@ def test_table_defaults_and_acktr_note():
 
 
 def test_discount_kl_and_schedule_settings_reach_the_algorithm(tmp_path):
-    summary, _ = _run(tmp_path, "tuned", "ppo", 512, n_steps=64, gamma=0.9, gae_lambda=0.9, target_kl=0.03,
-                      lr_schedule="linear")
+    summary, tuned = _run(tmp_path, "tuned", "ppo", 512, n_steps=64, gamma=0.9, gae_lambda=0.9, target_kl=0.03,
+                          lr_schedule="linear", obstacle_max_offset=0.1)
     meta, _ = read_policy_file(tmp_path / "tuned" / "policy.safetensors")
+    assert meta["env"]["obstacle_max_offset"] == 0.1 and tuned.make_env().obstacle_max_offset == 0.1
     assert (meta["hyperparameters"]["lr_schedule"], meta["hyperparameters"]["learning_rate"]) == ("linear", 3e-4)
     assert (meta["hyperparameters"]["gamma"], meta["hyperparameters"]["gae_lambda"]) == (0.9, 0.9)
     assert meta["hyperparameters"]["target_kl"] == 0.03

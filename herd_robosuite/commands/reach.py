@@ -56,6 +56,8 @@ def register(subparsers) -> None:
     train.add_argument("--episode-steps", type=int, help="control steps per episode (default 50, arcs 100)")
     train.add_argument("--arc-profile", choices=("constant", "minimum_jerk"), default="constant",
                        help="arcs at one speed (the paper's), or human-like bursts that stop (minimum jerk)")
+    train.add_argument("--obstacle-max-offset", type=float, default=0.3,
+                       help="m: the obstacle centre is drawn within this of a goal or arc point (default 0.3)")
     train.add_argument("--no-cos-sin", action="store_true", help="raw hinge angles instead of (cos, sin)")
     train.add_argument("--no-distances", action="store_true", help="drop d_T and d_O from the observation")
     train.add_argument("--obstacle-offset", action="store_true",
@@ -132,7 +134,8 @@ def _train(args: argparse.Namespace) -> int:
         lr_schedule=args.lr_schedule,
         ent_coef=args.ent_coef, log_std_init=args.log_std_init, gamma=args.gamma, gae_lambda=args.gae_lambda,
         target_kl=args.target_kl, vec=args.vec,
-        episode_steps=args.episode_steps, arc_profile=args.arc_profile, action_mode=args.action_mode,
+        episode_steps=args.episode_steps, arc_profile=args.arc_profile,
+        obstacle_max_offset=args.obstacle_max_offset, action_mode=args.action_mode,
         collisions=args.train_collisions, reward_floor=None if args.no_reward_floor else args.reward_floor, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,
                                       target_offset=args.target_offset, obstacle_offset=args.obstacle_offset,

@@ -62,6 +62,7 @@ class TrainConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     episode_steps: int | None = None
     arc_profile: str = "constant"  # arcs at one speed (the paper's) or "minimum_jerk" bursts (see goals.py)
+    obstacle_max_offset: float = 0.3  # m: the obstacle centre lies within this of a goal (or arc) point
     action_mode: str = "velocity"  # joint velocities (default) or joint targets
     collisions: bool = False  # arm-obstacle contacts during training (the paper: off)
     reward_floor: float | None = -20.0  # clip each step's training reward from below (None: no clip)
@@ -75,7 +76,7 @@ class TrainConfig:
     def env_kwargs(self) -> dict:
         return {
             "robot": self.robot, "task": self.task, "episode_steps": self.episode_steps,
-            "arc_profile": self.arc_profile,
+            "arc_profile": self.arc_profile, "obstacle_max_offset": self.obstacle_max_offset,
             "action_mode": self.action_mode, "collisions": self.collisions,
             "observation": self.observation.as_dict(), "reward": self.reward.as_dict(),
         }
