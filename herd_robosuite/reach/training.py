@@ -314,16 +314,14 @@ def _copy_experience(model, venv: VecNormalize, path: str, algo: str, cfg: Train
 
 def _copied_columns(old_env: dict, cfg: TrainConfig) -> np.ndarray:
     """Where each observation entry of the old policy sits in this run's observation."""
-    old_obs = ObservationConfig(**old_env.get("observation", {}))
-    new_obs = cfg.observation
-    probe = ReachEnv(robot=old_env["robot"], observation=old_obs)
-    old_layout = probe.layout
-    probe.close()
-    probe = ReachEnv(robot=cfg.robot, observation=new_obs)
-    new_layout = probe.layout
-    probe.close()
+    def layout(robot: str, observation: ObservationConfig) -> list[tuple[str, int]]:
+        probe = ReachEnv(robot=robot, observation=observation)
+        probe.close()
+        return probe.layout
+
+    old_layout = layout(old_env["robot"], ObservationConfig(**old_env.get("observation", {})))
     starts, offset = {}, 0
-    for name, size in new_layout:
+    for name, size in layout(cfg.robot, cfg.observation):
         starts[name] = (offset, size)
         offset += size
     columns = []
