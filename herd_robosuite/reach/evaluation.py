@@ -25,7 +25,8 @@ def evaluate(
     """Final target error and minimum clearance over ``n_goals`` random goals.
 
     Also the tracking error, the fingertip-to-target distance averaged over every
-    step of every episode: the figure of merit for moving (``arc``) targets.
+    step of every episode (for ``arc`` targets it includes the approach from the
+    home pose; ``evaluate_tracking`` measures following as ``follow`` does).
     """
     if n_goals < 1:
         raise ValueError(f"n_goals must be >= 1, got {n_goals}")
