@@ -196,3 +196,13 @@ def test_minimum_jerk_arcs_move_in_one_bounded_burst():
         ReachEnv(task="arc", arc_profile="jerky")
     with pytest.raises(ValueError, match="max_target_speed"):
         ReachEnv(task="arc", max_target_speed=0.0)
+
+
+def test_target_velocity_is_the_last_steps_motion():
+    env = ReachEnv(robot="arm5", observation=ObservationConfig(target_velocity=True), episode_steps=5)
+    path = np.array([[0.3, 0.0, 0.0], [0.31, 0.0, 0.0], [0.31, 0.02, 0.0], [0.31, 0.02, 0.0]])
+    obs, _ = env.reset(seed=0, options={"target_path": path, "obstacle": np.array([0.0, 0.5, 0.0])})
+    assert _sizes(env)["target_velocity"] == 3 and np.allclose(obs[-3:], 0.0)
+    for step in range(3):
+        obs, *_ = env.step(np.zeros(5))
+        assert np.allclose(obs[-3:], (path[step + 1] - path[step]) / env.arm.control_dt, atol=1e-6)
