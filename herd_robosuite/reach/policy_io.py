@@ -37,6 +37,11 @@ def save_policy(path: str | Path, policy: torch.nn.Module, meta: dict, obs_mean=
     if obs_mean is not None:
         tensors["obs_rms.mean"] = torch.as_tensor(np.asarray(obs_mean), dtype=torch.float64)
         tensors["obs_rms.var"] = torch.as_tensor(np.asarray(obs_var), dtype=torch.float64)
+    return _write_policy_file(path, tensors, meta)
+
+
+def _write_policy_file(path: Path, tensors: dict, meta: dict) -> Path:
+    """Write a policy file atomically: a reader sees the old file or the new one."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     save_file(tensors, str(tmp), metadata={"format": FORMAT, "meta": json.dumps(meta)})
@@ -48,13 +53,7 @@ def save_policy(path: str | Path, policy: torch.nn.Module, meta: dict, obs_mean=
 def copy_policy_file(source: str | Path, target: str | Path, extra_meta: dict) -> Path:
     """Copy a policy file with ``extra_meta`` merged into its metadata (atomically)."""
     meta, tensors = read_policy_file(source)
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(target.name + ".tmp")
-    save_file(tensors, str(tmp), metadata={"format": FORMAT, "meta": json.dumps(dict(meta, **extra_meta))})
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, target)
-    return target
+    return _write_policy_file(Path(target), tensors, dict(meta, **extra_meta))
 
 
 def read_policy_file(path: str | Path) -> tuple[dict, dict]:
