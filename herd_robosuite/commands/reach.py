@@ -97,6 +97,7 @@ def register(subparsers) -> None:
     select.add_argument("--run", required=True, help="run folder of `herd reach train` (its --out)")
     select.add_argument("--goals", type=int, default=300, help="validation goals per candidate")
     select.add_argument("--seed", type=int, default=None, help="first validation goal seed (default 10000000)")
+    _add_shield_arguments(select, what="arc runs are scored following with the obstacle shield, as `follow` runs")
     select.add_argument("--json", action="store_true")
     select.set_defaults(func=_select)
 
@@ -115,10 +116,30 @@ def register(subparsers) -> None:
     follow.add_argument("--bridge", action="store_true",
                         help="send actions through the command bridge (joint targets -> limited velocities)")
     follow.add_argument("--collisions", action="store_true")
+    _add_shield_arguments(follow)
     follow.add_argument("--out", default="runs/reach/follow", help="folder for the plot and the frames")
     follow.add_argument("--no-video", action="store_true", help="skip rendering the frame strip and GIF")
     follow.add_argument("--json", action="store_true")
     follow.set_defaults(func=_follow)
+
+
+def _add_shield_arguments(parser: argparse.ArgumentParser,
+                          what: str = "actions pass the obstacle shield (herd_robosuite.reach.shield)") -> None:
+    from herd_robosuite.reach.shield import ShieldConfig
+
+    default = ShieldConfig()
+    parser.add_argument("--no-shield", dest="shield", action="store_false",
+                        help=f"by default {what}; this turns it off")
+    parser.add_argument("--shield-margin", type=float, default=default.margin,
+                        help=f"m the shield keeps the arm outside the obstacle (default {default.margin})")
+    parser.add_argument("--shield-rate", type=float, default=default.rate,
+                        help=f"fraction of a link's gap that may close per step (default {default.rate})")
+
+
+def _shield(args: argparse.Namespace):
+    from herd_robosuite.reach.shield import ShieldConfig
+
+    return ShieldConfig(margin=args.shield_margin, rate=args.shield_rate) if args.shield else None
 
 
 def _train(args: argparse.Namespace) -> int:
@@ -178,7 +199,7 @@ def _select(args: argparse.Namespace) -> int:
     from herd_robosuite.reach.selection import VALIDATION_SEED, select_best
 
     seed = VALIDATION_SEED if args.seed is None else args.seed
-    selection = select_best(args.run, n_goals=args.goals, seed=seed, progress=not args.json)
+    selection = select_best(args.run, n_goals=args.goals, seed=seed, shield=_shield(args), progress=not args.json)
     emit({k: v for k, v in selection.items() if k != "candidates"}, args.json)
     return 0
 
@@ -203,7 +224,7 @@ def _follow(args: argparse.Namespace) -> int:
     bridge = BridgeLimits(max_velocity=arm.max_joint_speed, rate=100.0) if args.bridge else None
     result = follow(
         policy, traj["mapped"], obstacle=np.array(args.obstacle) if args.obstacle else None,
-        settle_steps=args.settle, collisions=args.collisions, bridge=bridge,
+        settle_steps=args.settle, collisions=args.collisions, bridge=bridge, shield=_shield(args),
         frames_every=0 if args.no_video else 6, progress=not args.json,
     )
     out = Path(args.out)

@@ -13,6 +13,7 @@ from tqdm.auto import tqdm
 
 from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
+from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig
 from herd_robosuite.tasks.reach import goals
 
 EVAL_SEED = 20_220_000  # goals of the Table I evaluation: episode i uses seed EVAL_SEED + i
@@ -112,8 +113,8 @@ def default_obstacle(path: np.ndarray, radius: float, shoulder, seed: int = 0, g
 
 def follow(
     policy: ReachPolicy, path: np.ndarray, obstacle: np.ndarray | None = None, settle_steps: int = 40,
-    collisions: bool = False, bridge: BridgeLimits | None = None, frames_every: int = 0,
-    progress: bool = False,
+    collisions: bool = False, bridge: BridgeLimits | None = None, shield: ShieldConfig | None = None,
+    frames_every: int = 0, progress: bool = False,
 ) -> dict:
     """Follow ``path`` (N×3, one point per control step) while avoiding the obstacle.
 
@@ -121,7 +122,9 @@ def follow(
     there from its home pose; tracking error counts from the first point of the
     recording on. With ``bridge`` set, actions go through the command bridge
     (joint targets → limited joint velocities) to a simulated backend instead of
-    straight to the velocity servos. Returns the figures and the time series.
+    straight to the velocity servos. With ``shield`` set, every action passes
+    the obstacle shield first (``herd_robosuite.reach.shield``). Returns the
+    figures and the time series.
     """
     path = np.asarray(path, dtype=float)
     if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2:
@@ -145,10 +148,13 @@ def follow(
     if bridge is not None:
         backend = SimulatedBackend(env.model, env.data, list(env.arm.joints))
         command_bridge = CommandBridge(backend, bridge)
+    obstacle_shield = None if shield is None else ObstacleShield(env, shield)
     fingertip, targets, clearance, frames = [], [], [], []
     for step in tqdm(range(len(full_path)), desc="following", disable=not progress):
         target = env.target
         action = policy.act(obs)
+        if obstacle_shield is not None:
+            action = obstacle_shield.filter(action)
         if command_bridge is None:
             obs, _, _, _, info = env.step(action)
         else:
@@ -174,6 +180,8 @@ def follow(
             "obstacle_penetrated": bool(clearance.min() < radius),
             "obstacle": [round(float(x), 4) for x in obstacle],
             "bridge": bridge is not None,
+            "shield": None if shield is None else shield.as_dict(),
+            "shield_interventions": None if obstacle_shield is None else obstacle_shield.interventions,
         },
         "fingertip": fingertip,
         "target": targets,
@@ -186,7 +194,7 @@ def follow(
 
 
 def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_SEED, settle_steps: int = 40,
-                      progress: bool = False) -> dict:
+                      shield: ShieldConfig | None = None, progress: bool = False) -> dict:
     """``follow`` on ``n_paths`` arcs of the policy's own training distribution.
 
     Each arc gets the obstacle that ``follow`` places beside a recording, and the
@@ -202,7 +210,7 @@ def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_S
     for i in tqdm(range(n_paths), desc="tracking", disable=not progress):
         rng = np.random.default_rng(seed + i)
         path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
-        figures = follow(policy, path, settle_steps=settle_steps)["figures"]
+        figures = follow(policy, path, settle_steps=settle_steps, shield=shield)["figures"]
         errors.append(figures["mean_tracking_error_cm"])
         clearances.append(figures["min_clearance_cm"])
         penetrated += figures["obstacle_penetrated"]

@@ -20,6 +20,7 @@ from tqdm.auto import tqdm
 
 from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate, evaluate_tracking
 from herd_robosuite.reach.policy_io import ReachPolicy, copy_policy_file, read_policy_file
+from herd_robosuite.reach.shield import ShieldConfig
 
 VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
 TABLE_I_GOALS = 100  # episodes of the Table I evaluation, whose seeds validation must avoid
@@ -43,13 +44,14 @@ def candidates(run_dir: Path) -> list[Path]:
 
 
 def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_SEED,
-                progress: bool = False) -> dict:
+                shield: ShieldConfig | None = ShieldConfig(), progress: bool = False) -> dict:
     """Score each candidate of ``run_dir`` on ``n_goals`` validation goals; keep the best.
 
     The score (lower is better) is the mean final target error for goals that
     stay put, and for sub-task-2 (``arc``) runs the mean tracking error of
     ``evaluate_tracking`` over ``n_goals // 10`` arcs (each a whole follow
-    episode); the mean minimum clearance is recorded beside it.
+    episode), following through ``shield`` as ``herd reach follow`` does by
+    default; the mean minimum clearance is recorded beside it.
     """
     run_dir = Path(run_dir)
     if n_goals < 1:
@@ -66,16 +68,18 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     for path in tqdm(files, desc="validating", disable=not progress):
         policy = ReachPolicy(path)
         if policy.meta["env"]["task"] == "arc":
-            result = evaluate_tracking(policy, n_paths=max(1, n_goals // 10), seed=seed)
+            result = evaluate_tracking(policy, n_paths=max(1, n_goals // 10), seed=seed, shield=shield)
             metric = "mean_tracking_error_cm"
         else:
             result = evaluate(policy, n_goals=n_goals, seed=seed, task=policy.meta["env"]["task"])
             metric = "mean_target_error_cm"
         scores.append(dict({"policy": str(path), "steps": policy.meta.get("steps"), "metric": metric,
-                            "score": result[metric]}, **{k: v for k, v in result.items() if k.startswith("mean_")}))
+                            "score": result[metric]},
+                           **{k: v for k, v in result.items() if k.startswith(("mean_", "paths_"))}))
     best = min(scores, key=lambda s: s["score"])
     target = run_dir / "best_policy.safetensors"
-    chosen = {"validation_goals": n_goals, "validation_seed": seed, "best": best}
+    chosen = {"validation_goals": n_goals, "validation_seed": seed, "best": best,
+              "shield": None if shield is None else shield.as_dict()}
     provenance = {"selection": chosen}
     summary = run_dir / "summary.json"
     if summary.is_file():  # the run's own figures travel with the checkpoint picked from it

@@ -248,6 +248,15 @@ class ReachEnv(gym.Env):
     def obstacle(self) -> np.ndarray:
         return self.data.mocap_pos[self._obstacle_body].copy()
 
+    @property
+    def link_geoms(self) -> list[int]:
+        """Ids of the geoms whose distance to the obstacle is d_O."""
+        return list(self._link_geoms)
+
+    @property
+    def obstacle_geom(self) -> int:
+        return self._obstacle_geom
+
     def obstacle_distance(self) -> float:
         """d_O: smallest distance from the arm's link surfaces to the obstacle centre (m)."""
         return arm_obstacle_distance(

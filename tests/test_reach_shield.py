@@ -1,0 +1,83 @@
+"""The obstacle shield: real physics, an arm driven straight at the obstacle."""
+import mujoco
+import numpy as np
+import pytest
+
+from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig
+from herd_robosuite.tasks.reach.env import ReachEnv
+
+
+def _charge(env: ReachEnv, shield: ObstacleShield | None, steps: int = 25) -> float:
+    """Drive the fingertip at full speed through the obstacle's centre; the run's minimum clearance."""
+    model, data = env.model, env.data
+    site = model.site(env.arm.fingertip_site).id
+    jacp = np.zeros((3, model.nv))
+    clearance = env.obstacle_distance()
+    for _ in range(steps):
+        mujoco.mj_jacSite(model, data, jacp, None, site)
+        toward = env.obstacle - env.fingertip + 0.1 * (env.obstacle - env.fingertip) / np.linalg.norm(
+            env.obstacle - env.fingertip)  # aim 10 cm past the centre, so the arm never stops short
+        velocity = np.linalg.lstsq(jacp, toward, rcond=None)[0]
+        action = velocity / np.abs(velocity).max()
+        if shield is not None:
+            action = shield.filter(action)
+        _, _, _, _, info = env.step(action)
+        clearance = min(clearance, info["obstacle_distance"])
+    return clearance
+
+
+def _scene(robot: str, distance: float) -> ReachEnv:
+    env = ReachEnv(robot=robot, start_noise=0.0, episode_steps=200)
+    env.reset(seed=0)
+    home = env.fingertip
+    outward = (home - np.asarray(env.arm.workspace.shoulder)) / np.linalg.norm(home - env.arm.workspace.shoulder)
+    sideways = np.cross(outward, [0.0, 0.0, 1.0])
+    env.place_obstacle(home + distance * sideways / np.linalg.norm(sideways))
+    mujoco.mj_forward(env.model, env.data)
+    return env
+
+
+@pytest.mark.parametrize("robot", ["arm5", "kinova"])
+def test_the_shield_stops_an_arm_charging_at_the_obstacle(robot):
+    radius = ReachEnv(robot=robot).arm.obstacle_radius
+    unshielded = _charge(_scene(robot, 0.15), None)
+    assert unshielded < radius - 0.01, "the charge must reach into the obstacle without the shield"
+    config = ShieldConfig()
+    env = _scene(robot, 0.15)
+    shield = ObstacleShield(env, config)
+    shielded = _charge(env, shield)
+    assert shield.interventions > 0
+    # held outside the sphere, up to a millimetre of linearisation error on the margin
+    assert shielded >= radius + config.margin - 0.001, (unshielded, shielded)
+
+
+def test_far_from_the_obstacle_the_action_passes_unchanged():
+    env = ReachEnv(robot="arm5", start_noise=0.0)
+    env.reset(seed=0)
+    env.place_obstacle(env.fingertip + np.array([0.0, 0.0, 0.5]))
+    shield = ObstacleShield(env)
+    action = np.array([0.5, -0.3, 0.2, 0.9, -1.0])
+    assert np.array_equal(shield.filter(action), action)
+    assert shield.interventions == 0
+
+
+def test_the_filtered_action_stays_in_the_action_box():
+    env = _scene("arm5", 0.06)
+    shield = ObstacleShield(env)
+    for action in np.random.default_rng(0).uniform(-1, 1, size=(10, 5)):
+        filtered = shield.filter(action)
+        assert filtered.shape == (5,) and np.all(np.abs(filtered) <= 1.0)
+        env.step(filtered)
+
+
+def test_bad_settings_are_refused():
+    with pytest.raises(ValueError, match="margin"):
+        ShieldConfig(margin=-0.01)
+    with pytest.raises(ValueError, match="influence"):
+        ShieldConfig(margin=0.05, influence=0.02)
+    with pytest.raises(ValueError, match="rate"):
+        ShieldConfig(rate=0.0)
+    with pytest.raises(ValueError, match="brake_steps"):
+        ShieldConfig(brake_steps=0)
+    with pytest.raises(ValueError, match="velocity"):
+        ObstacleShield(ReachEnv(robot="arm5", action_mode="target"))
