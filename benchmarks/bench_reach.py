@@ -9,7 +9,9 @@ Figures:
   the mean of the 3 seeds, for the shipped policies of both robots, with the
   training budget, steps/s (random actions vs training, same run) and wall time
   read from each policy's metadata;
-* following the Vicon wrist marker: mean/max tracking error, minimum clearance;
+* following the Vicon wrist marker: mean/max tracking error, minimum clearance,
+  with the obstacle shield (as ``herd reach follow`` runs) and without, beside
+  the same figures on 30 validation arcs;
 * environment throughput: ReachEnv (plain MuJoCo) vs robosuite's HerdReachKinova.
 
 Writes ``benchmarks/results/reach_table.md`` and ``reach_results.json``.
@@ -78,8 +80,10 @@ def main(argv=None) -> int:
     import herd_robosuite  # noqa: F401
     from herd_robosuite import mocap
     from herd_robosuite.commands.reach import shipped_policy
-    from herd_robosuite.reach.evaluation import evaluate, follow
+    from herd_robosuite.reach.evaluation import evaluate, evaluate_tracking, follow
     from herd_robosuite.reach.policy_io import ReachPolicy
+    from herd_robosuite.reach.selection import VALIDATION_SEED
+    from herd_robosuite.reach.shield import ShieldConfig
 
     goals = 20 if args.quick else 100
     results = {"table_i": {}, "following": {}, "throughput": {}}
@@ -110,12 +114,15 @@ def main(argv=None) -> int:
             arm = policy.make_env().arm
             traj = mocap.hand_trajectory(wrist, "Daphnee:WRIST", 1 / arm.control_dt, arm.workspace.follow_centre,
                                          arm.workspace.follow_half_extent)
-            results["following"][robot] = dict(follow(policy, traj["mapped"])["figures"],
-                                               training=policy.meta.get("training", {}),
-                                               steps=policy.meta.get("steps"),
-                                               observation=policy.meta["env"].get("observation", {}),
-                                               arc_profile=policy.meta["env"].get("arc_profile", "constant"))
-            print(robot, "follow", results["following"][robot], flush=True)
+            common = dict(training=policy.meta.get("training", {}), steps=policy.meta.get("steps"),
+                          observation=policy.meta["env"].get("observation", {}),
+                          arc_profile=policy.meta["env"].get("arc_profile", "constant"))
+            for label, shield in (("shielded", ShieldConfig()), ("policy alone", None)):
+                figures = follow(policy, traj["mapped"], shield=shield)["figures"]
+                validation = evaluate_tracking(policy, n_paths=3 if args.quick else 30, seed=VALIDATION_SEED,
+                                               shield=shield)
+                results["following"].setdefault(robot, {})[label] = dict(figures, validation=validation, **common)
+            print(robot, "follow", results["following"][robot]["shielded"]["mean_tracking_error_cm"], flush=True)
         results["throughput"][f"ReachEnv {robot} (1 env, random actions)"] = round(env_throughput(robot), 1)
     if not args.quick:
         results["throughput"]["robosuite HerdReachKinova (1 env, random actions)"] = round(robosuite_throughput(), 1)
@@ -163,14 +170,20 @@ def render_table(results: dict, goals: int) -> str:
     lines += ["", "Paper (Table I, 5 M steps): 5-DoF arm 11.2 cm, Kinova 15.2 cm.", "",
               "## Following the Vicon wrist marker (`Daphnee:WRIST`, vicon_upper_limb_box.c3d)", "",
               "With the shipped sub-task-2 policy (`ROBOT_ppo_arc_seed0`: arcs, continued from the",
-              "seed-0 sub-task-1 policy above).", "",
-              "| robot | frames at control rate | mean tracking error (cm) | max (cm) | min clearance (cm) | "
-              "penetrated | arc-stage steps | arc-stage wall time (min) |", "|---|---|---|---|---|---|---|---|"]
-    for robot, f in results["following"].items():
-        t = f.get("training", {})
-        lines.append(f"| {robot} | {f['frames']} | {f['mean_tracking_error_cm']} | {f['max_tracking_error_cm']} | "
-                     f"{f['min_clearance_cm']} | {f['obstacle_penetrated']} | {f['steps']} | "
-                     f"{round(t.get('wall_time_s', 0) / 60, 1)} |")
+              "seed-0 sub-task-1 policy above), through the obstacle shield as `herd reach follow` runs",
+              "by default, and without it (`--no-shield`). Validation: `evaluate_tracking` on 30",
+              "synthetic arcs (seeds 10 000 000 + i) with the obstacle placed as for the recording.", "",
+              "| robot | shield | frames at control rate | mean tracking error (cm) | max (cm) | min clearance (cm) | "
+              "penetrated | shield interventions | validation error (cm) | validation arcs penetrating | "
+              "arc-stage steps | arc-stage wall time (min) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for robot, runs in results["following"].items():
+        for label, f in runs.items():
+            t, v = f.get("training", {}), f["validation"]
+            lines.append(f"| {robot} | {label} | {f['frames']} | {f['mean_tracking_error_cm']} | "
+                         f"{f['max_tracking_error_cm']} | {f['min_clearance_cm']} | {f['obstacle_penetrated']} | "
+                         f"{f['shield_interventions']} | {v['mean_tracking_error_cm']} | "
+                         f"{v['paths_penetrating_obstacle']} of {v['paths']} | {f['steps']} | "
+                         f"{round(t.get('wall_time_s', 0) / 60, 1)} |")
     lines += ["", "## Environment throughput (env steps/s, one environment, random actions)", "",
               "| environment | steps/s |", "|---|---|"]
     for name, rate in results["throughput"].items():

@@ -1,4 +1,5 @@
 """The obstacle shield: real physics, an arm driven straight at the obstacle."""
+import herd_robosuite  # noqa: F401  (first: it picks MuJoCo's offscreen GL before mujoco is imported)
 import mujoco
 import numpy as np
 import pytest
@@ -81,3 +82,19 @@ def test_bad_settings_are_refused():
         ShieldConfig(brake_steps=0)
     with pytest.raises(ValueError, match="velocity"):
         ObstacleShield(ReachEnv(robot="arm5", action_mode="target"))
+
+
+def test_the_shipped_arm5_follow_policy_keeps_off_the_obstacle_only_with_the_shield(mocap_dir):
+    from herd_robosuite import mocap
+    from herd_robosuite.commands.reach import shipped_policy
+    from herd_robosuite.reach.evaluation import follow
+    from herd_robosuite.reach.policy_io import ReachPolicy
+
+    policy = ReachPolicy(shipped_policy("arm5", task="arc"))
+    arm = policy.make_env().arm
+    traj = mocap.hand_trajectory(mocap_dir / "vicon_upper_limb_box.c3d", "Daphnee:WRIST", 1 / arm.control_dt,
+                                 arm.workspace.follow_centre, arm.workspace.follow_half_extent)
+    alone = follow(policy, traj["mapped"])["figures"]
+    shielded = follow(policy, traj["mapped"], shield=ShieldConfig())["figures"]
+    assert alone["obstacle_penetrated"] and not shielded["obstacle_penetrated"]
+    assert shielded["obstacle"] == alone["obstacle"] and shielded["shield_interventions"] > 0
