@@ -7,6 +7,7 @@ import torch
 from herd_robosuite.bridge import BridgeLimits
 from herd_robosuite.reach.algorithms import check_algo, hyperparameters
 from herd_robosuite.reach.evaluation import evaluate, follow, mean_return
+from herd_robosuite.reach.shield import ShieldConfig
 from herd_robosuite.reach.policy_io import ReachPolicy, read_policy_file
 from herd_robosuite.reach.training import TrainConfig, train
 
@@ -237,3 +238,5 @@ def test_arc_runs_are_selected_on_synthetic_follow_episodes(tmp_path):
     assert figures == evaluate_tracking(policy, n_paths=2, seed=700, settle_steps=5)  # same paths, same figures
     selection = select_best(tmp_path / "arc", n_goals=20, seed=700)
     assert selection["best"]["metric"] == "mean_tracking_error_cm"
+    assert selection["shield"] == ShieldConfig().as_dict()  # scored as `follow` runs by default
+    assert "paths_penetrating_obstacle" in selection["best"]
