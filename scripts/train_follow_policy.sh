@@ -7,11 +7,13 @@
 # Usage: [SEED=0] scripts/train_follow_policy.sh ROBOT MINUTES [STEPS [MORE herd reach train OPTIONS]]
 # (continues the sub-task-1 policy of SEED; later options override the recipe's, e.g. --c3 50)
 # The committed arm5 policy: scripts/train_follow_policy.sh arm5 25 2000000 --c3 50 --checkpoint-every 250000
-# (trained into runs/reach/exp/arm5_arc_c3_50_2M with these settings; its last checkpoint won).
+# (trained into runs/reach/exp/arm5_arc_c3_50_2M with these settings; its last checkpoint won),
+# and the Kinova one: scripts/train_follow_policy.sh kinova 30 2000000 --c3 50 --checkpoint-every 250000
+# (trained into runs/reach/exp/kinova_arc_c3_50_2M; the 1.25 M-step checkpoint won).
 # c3 = 50 instead of Table II's 200 lets the links settle ~5.4 cm from the obstacle centre
 # instead of ~7. Arcs are drawn over 50-step episodes (twice the speed of the 100-step
 # default), which brings them to the speed of the mapped Vicon wrist (1.2-1.5 cm per step).
-# Variants tried for arm5 are listed in the README (following the Vicon wrist).
+# The variants tried for both robots are listed in the README (following the Vicon wrist).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/reach_recipe.sh
