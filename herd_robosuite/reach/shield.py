@@ -7,7 +7,9 @@ guarantee, so the shield sits between the policy and the joints, the way a
 velocity damper (Faverjon and Tournassoud, 1987) or a discrete-time control
 barrier function does: for every link within ``influence`` of the obstacle's
 surface, the link's surface distance ``d`` may shrink in one control step by
-at most ``rate · (d − margin)``.
+at most ``rate · (d − margin)``, and commanding zero velocity for
+``brake_steps`` steps afterwards must leave it above ``margin``: a heavy arm
+cannot stop at once, so a one-step rule alone lets it arrive too fast to brake.
 
 The joints do not move as commanded at once: the velocity servos are
 torque-limited, so a heavy arm carries its current velocity well into the next
@@ -19,8 +21,9 @@ the motion as an affine function of the action. Through the link's Jacobian
 at its point nearest the obstacle that makes each rule one linear inequality
 on the action. The shield returns the action closest (Euclidean, in the
 policy's normalised units) to the policy's that meets all of them within
-[-1, 1]; when the policy's own action already does, it passes unchanged, so
-away from the obstacle the shield costs one distance query per link.
+[-1, 1], or brakes where none is found; when the policy's own action already
+meets them, it passes unchanged, and away from the obstacle the shield costs
+one distance query per link.
 """
 from __future__ import annotations
 
@@ -62,6 +65,8 @@ class ShieldConfig:
 class ObstacleShield:
     """Filters a velocity-mode ``ReachEnv``'s actions so that no link enters the obstacle."""
 
+    max_iterations = 4  # linearisations of the motion per control step
+
     def __init__(self, env: ReachEnv, config: ShieldConfig | None = None):
         if env.action_mode != "velocity":
             raise ValueError(f"the shield filters joint-velocity actions; the env uses {env.action_mode!r} actions")
@@ -73,8 +78,6 @@ class ObstacleShield:
         self._fromto = np.zeros(6)
         self._jacp = np.zeros((3, model.nv))
         self._scratch = mujoco.MjData(model)
-
-    max_iterations = 4  # linearisations of the step's motion per control step
 
     def near_links(self) -> list[tuple[float, np.ndarray]]:
         """(surface gap, push direction ∂gap/∂qvel) of each link within ``influence`` of the obstacle."""
@@ -157,12 +160,9 @@ class ObstacleShield:
         around = action
         for iteration in range(self.max_iterations):
             G, h = self.constraints(links, around)
-            slack = G @ around - h  # exact at ``around``: the linearisation is taken there
-            if iteration > 0 and slack.min() >= -FEASIBILITY_TOLERANCE:
-                return around
+            if (G @ around - h).min() >= -FEASIBILITY_TOLERANCE:  # exact at ``around``, linearised there
+                return around  # the first time round: the policy's own action
             if iteration == 0:
-                if slack.min() >= -FEASIBILITY_TOLERANCE:
-                    return action
                 self.interventions += 1
             result = minimize(
                 lambda a: 0.5 * np.sum((a - action) ** 2), around, jac=lambda a: a - action, method="SLSQP",
