@@ -95,6 +95,9 @@ def test_the_shipped_arm5_follow_policy_keeps_off_the_obstacle_only_with_the_shi
     traj = mocap.hand_trajectory(mocap_dir / "vicon_upper_limb_box.c3d", "Daphnee:WRIST", 1 / arm.control_dt,
                                  arm.workspace.follow_centre, arm.workspace.follow_half_extent)
     alone = follow(policy, traj["mapped"])["figures"]
-    shielded = follow(policy, traj["mapped"], shield=ShieldConfig())["figures"]
+    result = follow(policy, traj["mapped"], shield=ShieldConfig())
+    shielded = result["figures"]
     assert alone["obstacle_penetrated"] and not shielded["obstacle_penetrated"]
     assert shielded["obstacle"] == alone["obstacle"] and shielded["shield_interventions"] > 0
+    assert len(result["shielded"]) == len(result["clearance"])
+    assert result["shielded"].sum() == shielded["shield_interventions"]

@@ -149,12 +149,14 @@ def follow(
         backend = SimulatedBackend(env.model, env.data, list(env.arm.joints))
         command_bridge = CommandBridge(backend, bridge)
     obstacle_shield = None if shield is None else ObstacleShield(env, shield)
-    fingertip, targets, clearance, frames = [], [], [], []
+    fingertip, targets, clearance, shielded, frames = [], [], [], [], []
     for step in tqdm(range(len(full_path)), desc="following", disable=not progress):
         target = env.target
         action = policy.act(obs)
         if obstacle_shield is not None:
+            before = obstacle_shield.interventions
             action = obstacle_shield.filter(action)
+            shielded.append(obstacle_shield.interventions > before)
         if command_bridge is None:
             obs, _, _, _, info = env.step(action)
         else:
@@ -186,6 +188,7 @@ def follow(
         "fingertip": fingertip,
         "target": targets,
         "clearance": clearance,
+        "shielded": np.array(shielded, dtype=bool),  # per step: the shield changed the action (empty without it)
         "tracking_error": error,
         "settle_steps": settle_steps,
         "frames": frames,

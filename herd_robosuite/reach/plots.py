@@ -26,6 +26,10 @@ def plot_following(result: dict, path: str | Path, title: str = "") -> Path:
     radius = result["figures"]["obstacle_radius_cm"]
     axes[2].plot(t, 100 * result["clearance"], color="tab:blue", label="arm to obstacle centre")
     axes[2].axhline(radius, color="tab:red", ls=":", label="obstacle radius")
+    shielded = result.get("shielded", np.zeros(0, dtype=bool))
+    if shielded.any():
+        axes[2].plot(t[shielded], 100 * result["clearance"][shielded], "o", color="tab:orange", ms=3,
+                     label="action changed by the shield")
     axes[2].set_ylabel("clearance (cm)")
     axes[2].set_xlabel("time from the recording's start (s)")
     axes[2].legend(fontsize=7)

@@ -69,7 +69,8 @@ class ObstacleShield:
 
     def __init__(self, env: ReachEnv, config: ShieldConfig | None = None):
         if env.action_mode != "velocity":
-            raise ValueError(f"the shield filters joint-velocity actions; the env uses {env.action_mode!r} actions")
+            raise ValueError(f"the shield filters joint-velocity actions; this policy's env uses {env.action_mode!r} "
+                             "actions (follow without the shield: --no-shield, or shield=None)")
         self.env = env
         self.config = config or ShieldConfig()
         self.interventions = 0  # control steps at which the policy's action was changed
