@@ -126,20 +126,24 @@ class ObstacleShield:
             columns.append((self.step_motion(probe) - base) / step)
         return base, np.stack(columns, axis=-1)
 
+    def floors(self, gap: float) -> tuple[float, float]:
+        """The least gap a link now ``gap`` away may have after this step, and once braked."""
+        margin = self.config.margin
+        return gap - self.config.rate * (gap - margin), margin
+
     def constraints(self, links: list[tuple[float, np.ndarray]], around: np.ndarray
                     ) -> tuple[np.ndarray, np.ndarray]:
         """Rows ``G`` and bounds ``h`` of ``G·a ≥ h``, two per near link, linearised ``around`` an action.
 
         With ``m(a) = b + A·(a − around)`` the predicted motion, a link's gap
-        ``gap + push·m(a)`` must stay above ``gap − rate·(gap − margin)`` after
-        this step, and above ``margin`` once the arm has braked.
+        ``gap + push·m(a)`` must stay above its ``floors``: after this step,
+        and once the arm has braked.
         """
         (step_base, brake_base), (step_response, brake_response) = self.step_response(around)
-        margin, rate = self.config.margin, self.config.rate
         rows, bounds = [], []
         for gap, push in links:
-            for base, response, floor in ((step_base, step_response, gap - rate * (gap - margin)),
-                                          (brake_base, brake_response, margin)):
+            for base, response, floor in zip((step_base, brake_base), (step_response, brake_response),
+                                             self.floors(gap)):
                 rows.append(push @ response)
                 bounds.append(floor - gap - push @ base + push @ response @ around)
         return np.array(rows), np.array(bounds)
@@ -156,15 +160,15 @@ class ObstacleShield:
         """
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
         links = self.near_links()
-        if not links:
+        # One rollout tells whether the policy's action keeps the rules; linearising takes nu + 1.
+        if not links or self.worst_slack(links, action) >= -FEASIBILITY_TOLERANCE:
             return action
+        self.interventions += 1
         around = action
         for iteration in range(self.max_iterations):
             G, h = self.constraints(links, around)
-            if (G @ around - h).min() >= -FEASIBILITY_TOLERANCE:  # exact at ``around``, linearised there
-                return around  # the first time round: the policy's own action
-            if iteration == 0:
-                self.interventions += 1
+            if iteration > 0 and (G @ around - h).min() >= -FEASIBILITY_TOLERANCE:  # exact where linearised
+                return around
             result = minimize(
                 lambda a: 0.5 * np.sum((a - action) ** 2), around, jac=lambda a: a - action, method="SLSQP",
                 bounds=[(-1.0, 1.0)] * len(action),
@@ -175,9 +179,8 @@ class ObstacleShield:
         return max((around, brake), key=lambda a: self.worst_slack(links, a))
 
     def worst_slack(self, links: list[tuple[float, np.ndarray]], action: np.ndarray) -> float:
-        """How far (m) ``action`` keeps inside the rules at worst, from simulated motion; < 0 breaks one."""
+        """How far (m) ``action`` keeps above the ``floors`` at worst, from simulated motion; < 0 breaks one."""
         motion = self.step_motion(action)
-        margin, rate = self.config.margin, self.config.rate
         return min(
-            min(push @ motion[0] + rate * (gap - margin), gap + push @ motion[1] - margin) for gap, push in links
+            min(gap + push @ moved - floor for moved, floor in zip(motion, self.floors(gap))) for gap, push in links
         )
