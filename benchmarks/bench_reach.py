@@ -64,10 +64,11 @@ def robosuite_throughput(steps: int = 300) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def budget(meta: dict) -> tuple[int, float]:
+def budget(policy_file: Path) -> tuple[int, float]:
     """Env steps and wall time behind a policy, over every stage it was continued from."""
-    stages = list(meta.get("lineage", [])) + [{"steps": meta.get("steps"),
-                                                 "run_wall_time_s": meta.get("training", {}).get("wall_time_s")}]
+    from herd_robosuite.reach.training import lineage_of
+
+    stages = lineage_of(policy_file)
     return (sum(int(s["steps"] or 0) for s in stages), sum(float(s["run_wall_time_s"] or 0) for s in stages))
 
 
@@ -98,7 +99,7 @@ def main(argv=None) -> int:
             figures = evaluate(policy, n_goals=goals)
             figures["training"] = policy.meta.get("training", {})
             figures["steps"] = policy.meta.get("steps")
-            figures["steps_all_stages"], figures["wall_time_all_stages_s"] = budget(policy.meta)
+            figures["steps_all_stages"], figures["wall_time_all_stages_s"] = budget(policy.path)
             figures["stages"] = len(policy.meta.get("lineage", [])) + 1
             rows.append(figures)
             print(robot, seed, figures["mean_target_error_cm"], figures["mean_min_clearance_cm"], flush=True)
