@@ -16,8 +16,8 @@ def _charge(env: ReachEnv, shield: ObstacleShield | None, steps: int = 25) -> fl
     clearance = env.obstacle_distance()
     for _ in range(steps):
         mujoco.mj_jacSite(model, data, jacp, None, site)
-        toward = env.obstacle - env.fingertip + 0.1 * (env.obstacle - env.fingertip) / np.linalg.norm(
-            env.obstacle - env.fingertip)  # aim 10 cm past the centre, so the arm never stops short
+        offset = env.obstacle - env.fingertip
+        toward = offset + 0.1 * offset / np.linalg.norm(offset)  # aim 10 cm past the centre: never stop short
         velocity = np.linalg.lstsq(jacp, toward, rcond=None)[0]
         action = velocity / np.abs(velocity).max()
         if shield is not None:
