@@ -17,7 +17,9 @@ import json
 import shutil
 from pathlib import Path
 
-from herd_robosuite.learning.hand_task import HAND, HandTaskFactory
+import numpy as np
+
+from herd_robosuite.learning.hand_task import HAND, SERVO_TARGETS_KEY, HandTaskFactory
 from herd_robosuite.tasks.scenes import DEMO_ROOT
 
 EXPERT_ROOT = DEMO_ROOT.parent / "experts"
@@ -27,6 +29,15 @@ CURRICULA = ("reverse", "scratch")
 CURRICULUM_THRESHOLD = 0.667
 CURRICULUM_STEP = 3
 CURRICULUM_WINDOW = 2
+# Initial exploration per action group (standard deviations of the normalised
+# action; HandTaskEnv.action_groups). Measured on the default scene with
+# incremental servo targets: a 0.14 std on the elbow (where the hand is) drops a
+# held object within 10-30 steps and 0.05 does not; the fingers need ~0.37 to
+# find the squeeze that holds it; the wrist tolerates 0.37; at alpha = 0 the arm
+# is confined and the grip command drives nothing.
+EXPLORATION_STD = {"arm": 0.05, "elbow": 0.05, "wrist": 0.2, "fingers": 0.37, "grip": 0.37}
+# Lower clamp of the log-std: lets the elbow's 0.05 shrink further.
+MIN_LOG_STD = -4.0
 
 
 def expert_dir(scene: str) -> Path:
@@ -48,24 +59,46 @@ def curriculum_settings(kind: str, n_frames: int) -> dict:
     raise ValueError(f"unknown curriculum {kind!r}; expected one of {CURRICULA}")
 
 
+def exploration_log_std(factory: HandTaskFactory, stds: dict | None = None) -> np.ndarray:
+    """Initial log-std per action dimension from a standard deviation per action group."""
+    stds = dict(EXPLORATION_STD if stds is None else stds)
+    env = factory()
+    try:
+        groups = env.action_groups()
+        if set(groups) != set(stds):
+            raise ValueError(f"exploration needs a std for each action group {sorted(groups)}, got {sorted(stds)}")
+        log_std = np.empty(env.action_space.shape[0])
+        for name, where in groups.items():
+            log_std[where] = np.log(stds[name])
+    finally:
+        env.close()
+    return log_std
+
+
 def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", target: str = "sawyer",
                  iterations: int = 300, episodes: int = 12, seed: int = 0, step_size: float = 1e-4,
-                 init_log_std: float = 0.0, workers: int | None = None, backend: str = "process",
+                 init_log_std: float | None = None, servo_targets: str = "incremental",
+                 stop_success: float | None = None, workers: int | None = None, backend: str = "process",
                  resume: bool = False, progress: bool = True) -> dict:
-    """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`)."""
+    """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`).
+
+    ``init_log_std`` None explores with :data:`EXPLORATION_STD`; a number sets every dimension.
+    """
     from herd_robosuite.learning.train import TrainConfig, describe_result, train
 
     from herd_robosuite.tasks.scenes import get_scene
 
-    factory = HandTaskFactory(scene=scene, robot=HAND, target=target)
+    factory = HandTaskFactory(scene=scene, robot=HAND, target=target, servo_targets=servo_targets)
     n_frames = get_scene(scene).load_states("retargeted").num_frames  # the states HerdDexYCB resets to
+    log_std = exploration_log_std(factory) if init_log_std is None else float(init_log_std)
     config = TrainConfig(env_factory=factory, run_dir=run_dir, n_iterations=iterations,
-                         episodes_per_iteration=episodes, seed=seed, step_size=step_size, init_log_std=init_log_std,
-                         demonstration=list(range(n_frames)), curriculum=curriculum_settings(curriculum, n_frames),
+                         episodes_per_iteration=episodes, seed=seed, step_size=step_size, init_log_std=log_std,
+                         min_log_std=MIN_LOG_STD, demonstration=list(range(n_frames)),
+                         curriculum=curriculum_settings(curriculum, n_frames), stop_success=stop_success,
                          n_workers=workers, backend=backend, resume=resume, progress=progress)
     result = train(config)
     out = describe_result(result)
-    out.update(scene=scene, target=target, curriculum=curriculum, seed=seed)
+    out.update(scene=scene, target=target, curriculum=curriculum, seed=seed, servo_targets=servo_targets)
     return out
 
 
@@ -78,13 +111,17 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     (the object at the same start pose).
     """
     from herd_robosuite.learning.evaluation import evaluate_policy
+    from herd_robosuite.learning.policies import load_policy
 
     if policy is None:
         found = shipped_expert(scene)
         if found is None:
             raise FileNotFoundError(f"scene {scene!r} has no shipped expert ({expert_dir(scene)}); pass --policy")
         policy = str(found)
-    factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha)
+    # The policy's observation says which hand action it was trained with.
+    layout = [name for name, _ in load_policy(policy).observation_layout]
+    servo = "incremental" if SERVO_TARGETS_KEY in layout else "absolute"
+    factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo)
     start = 0 if robot in (HAND, "herd") else None
     result = evaluate_policy(policy, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
                              start_state=start, n_workers=workers)

@@ -148,6 +148,15 @@ def test_log_std_is_clamped_from_below():
     assert torch.all(policy.log_std >= -3.0)
 
 
+def test_initial_log_std_per_action_dimension():
+    policy = GaussianMLPPolicy(2, 3, init_log_std=[-2.0, -1.0, 0.5])
+    assert policy.log_std.tolist() == [-2.0, -1.0, 0.5]
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        GaussianMLPPolicy(2, 3, init_log_std=[-1.0, 0.0])
+    with pytest.raises(ValueError, match="3 finite numbers"):
+        GaussianMLPPolicy(2, 3, init_log_std=float("nan"))
+
+
 def test_policy_save_load_round_trip(tmp_path):
     policy = GaussianMLPPolicy(4, 2, hidden_sizes=(8, 6), observation_layout=[("qpos", 3), ("goal", 1)],
                                action_layout=[("arm", 1), ("grip", 1)], seed=5)

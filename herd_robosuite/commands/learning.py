@@ -61,7 +61,8 @@ def _train_expert(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or f"runs/expert/{args.scene}/{args.curriculum}-seed{args.seed}"
     summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target,
                            iterations=args.iterations, episodes=args.episodes, seed=args.seed,
-                           step_size=args.step_size, init_log_std=args.init_log_std, workers=args.workers,
+                           step_size=args.step_size, init_log_std=args.init_log_std,
+                           servo_targets=args.servo_targets, stop_success=args.stop_success, workers=args.workers,
                            backend=args.backend, resume=args.resume, progress=not args.json)
     if args.evaluate or args.ship:
         summary["evaluation"] = evaluate(args.scene, summary["policy"], target=args.target,
@@ -100,8 +101,13 @@ def register(subparsers) -> None:
     tr.add_argument("--iterations", type=int, default=300, help="NPG iterations (default 300)")
     tr.add_argument("--episodes", type=int, default=12, help="episodes per iteration (default 12, HERD Table 3)")
     tr.add_argument("--step-size", type=float, default=1e-4, help="NPG normalised step size (default 1e-4, Table 3)")
-    tr.add_argument("--init-log-std", type=float, default=0.0,
-                    help="initial log standard deviation of the policy's actions (default 0: std 1, as mjrl)")
+    tr.add_argument("--init-log-std", type=float, default=None,
+                    help="one initial log standard deviation for every action (default: one std per action "
+                         "group, herd_robosuite.expert.EXPLORATION_STD)")
+    tr.add_argument("--servo-targets", default="incremental", choices=("incremental", "absolute"),
+                    help="the hand's action: moves of its servo targets (default) or the targets themselves")
+    tr.add_argument("--stop-success", type=float, default=None, metavar="Q",
+                    help="stop once an iteration from the demo's initial state reaches success Q")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--workers", type=int, default=None, help="rollout worker processes (default: the cores)")
     tr.add_argument("--backend", default="process", choices=("process", "ray"))

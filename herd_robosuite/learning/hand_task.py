@@ -13,6 +13,19 @@ and wraps it in :class:`HandTaskEnv`, whose ``info["success"]`` is the
 *episode's* success (at the goal for ``success_steps`` steps so far) — the
 flag the sampler reads from an episode's last step — and which starts
 episodes at demonstration frames for the reverse curriculum.
+
+**Incremental servo targets** (the default on herd robots). The hand's 30
+servos take, in robosuite's action, absolute targets in their control range.
+For learning that is a poor parametrisation: a fresh policy's near-zero mean
+sends every finger to mid-range and drops any object it starts holding, and
+the retargeted demonstration states hold nothing on their own (the object
+slips unless the fingers squeeze, which a state does not record). With
+``servo_targets="incremental"`` the policy's hand action moves the targets:
+``u <- clip(u + servo_rate * a, -1, 1)`` in normalised units, starting from the
+targets the reset left (the hand's pose), so zero action holds the pose and
+one consistent push squeezes. The targets are part of the state, so they are
+appended to the observation (``hand_servo_targets``). The action layout is
+unchanged: arm, then the hand's 30 servos, then the grip command.
 """
 from __future__ import annotations
 
@@ -20,11 +33,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gymnasium import spaces
+
 from herd_robosuite.gym_adapter import RobosuiteGymEnv
 
 HAND = "hand"
 HERD = "herd"
 STOCK_ROBOTS = ("Sawyer", "Jaco", "Panda")
+SERVO_MODES = ("absolute", "incremental")
+SERVO_RATE = 0.2  # normalised target change per unit of action and control step (a full sweep in 10 steps)
+SERVO_TARGETS_KEY = "hand_servo_targets"
+# The action's parts on herd robots (HerdDexYCB's hand_action order): the arm's
+# controller, the six elbow joints, the two wrist joints, the 22 finger joints,
+# the grip command of the synchronised fingers.
+HAND_GROUPS = (("elbow", 6), ("wrist", 2), ("fingers", 22))
 
 
 class HandTaskEnv(RobosuiteGymEnv):
@@ -32,22 +54,82 @@ class HandTaskEnv(RobosuiteGymEnv):
 
     ``info["success"]`` is the episode's success so far; ``info["at_goal"]`` the
     per-step goal test.
+
+    :param servo_targets: ``"absolute"`` (robosuite's action as it is) or
+        ``"incremental"`` (herd robots only; see the module docstring).
+    :param servo_rate: with incremental targets, the normalised target change per
+        unit of action and step.
+    :param end_on_success: end the episode (``terminated``) once it has succeeded;
+        the rest of it could not change the outcome, and the sampler's steps go
+        to episodes that still can.
     """
+
+    def __init__(self, env, *, servo_targets: str = "absolute", servo_rate: float = SERVO_RATE,
+                 end_on_success: bool = False, **kwargs):
+        if servo_targets not in SERVO_MODES:
+            raise ValueError(f"unknown servo_targets {servo_targets!r}; expected one of {SERVO_MODES}")
+        if not (np.isfinite(servo_rate) and servo_rate > 0):
+            raise ValueError(f"servo_rate must be a positive number, got {servo_rate}")
+        super().__init__(env, **kwargs)
+        self.servo_targets, self.servo_rate, self.end_on_success = servo_targets, float(servo_rate), end_on_success
+        self._incremental = servo_targets == "incremental"
+        if self._incremental:
+            env._require_hand("incremental servo targets")
+            start = env.action_dim - env.robots[0].gripper["right"].dof
+            self._hand = slice(start, start + len(env._hand_actuators))
+            self._targets = np.zeros(len(env._hand_actuators))
+            size = self.observation_space.shape[0] + self._targets.size
+            self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=self.obs_dtype)
+
+    @property
+    def observation_layout(self) -> list[tuple[str, int]]:
+        layout = super().observation_layout
+        return layout + [(SERVO_TARGETS_KEY, self._targets.size)] if self._incremental else layout
+
+    def action_groups(self) -> dict[str, slice]:
+        """Where the arm, elbow, wrist, finger and grip commands sit in the action (herd robots)."""
+        self.env._require_hand("action_groups")
+        start = self.env.action_dim - self.env.robots[0].gripper["right"].dof
+        groups = {"arm": slice(0, start)}
+        for name, size in HAND_GROUPS:
+            groups[name] = slice(start, start + size)
+            start += size
+        groups["grip"] = slice(start, self.env.action_dim)
+        return groups
+
+    def _observe(self, observation: np.ndarray) -> np.ndarray:
+        return np.concatenate([observation, self._targets]) if self._incremental else observation
+
+    def _read_targets(self) -> None:
+        """The servo targets the reset left, normalised to [-1, 1] by the control ranges."""
+        if self._incremental:
+            model, data = self.env.sim.model._model, self.env.sim.data._data
+            low, high = model.actuator_ctrlrange[self.env._hand_actuators].T
+            ctrl = data.ctrl[self.env._hand_actuators]
+            self._targets = np.clip(2.0 * (ctrl - low) / np.maximum(high - low, 1e-12) - 1.0, -1.0, 1.0)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         observation, info = super().reset(seed=seed, options=options)
-        return observation, {"success": False, "at_goal": info["success"]}
+        self._read_targets()
+        return self._observe(observation), {"success": False, "at_goal": info["success"]}
 
     def step(self, action):
+        if self._incremental:
+            action = np.array(action, dtype=np.float64).reshape(self.action_space.shape)
+            self._targets = np.clip(self._targets + self.servo_rate * action[self._hand], -1.0, 1.0)
+            action[self._hand] = self._targets
         observation, reward, terminated, truncated, info = super().step(action)
         info["at_goal"] = info["success"]
         info["success"] = bool(self.env.episode_success)
-        return observation, reward, terminated, truncated, info
+        if self.end_on_success and info["success"]:
+            terminated, truncated = True, False
+        return self._observe(observation), reward, terminated, truncated, info
 
     def reset_to_state(self, state):
         """Start the episode at demonstration frame ``state`` (an int, or a ``DemoState``)."""
         observation = self.env.reset_to_state(state)
-        return self._flatten(observation), {"success": False, "at_goal": bool(self.env.object_at_goal())}
+        self._read_targets()
+        return self._observe(self._flatten(observation)), {"success": False, "at_goal": bool(self.env.object_at_goal())}
 
     @property
     def num_demo_frames(self) -> int:
@@ -63,6 +145,11 @@ class HandTaskFactory:
     :param target: ``"sawyer"`` or ``"jaco"``: whose evolving robot ``hand``/``herd`` mean.
     :param alpha: the α of ``robot="herd"`` (a number for every parameter, or a tuple of D values).
     :param horizon: steps per episode (200, HERD Table 3).
+    :param servo_targets: the hand's action, ``"incremental"`` or ``"absolute"``
+        (see :class:`HandTaskEnv`); None: incremental on herd robots, absolute on
+        stock robots (which have no hand servos).
+    :param servo_rate: normalised target change per unit of incremental action and step.
+    :param end_on_success: end episodes once they succeed.
     """
 
     scene: str | None = None
@@ -70,12 +157,26 @@ class HandTaskFactory:
     target: str = "sawyer"
     alpha: float | tuple = 0.0
     horizon: int = 200
+    servo_targets: str | None = None
+    servo_rate: float = SERVO_RATE
+    end_on_success: bool = True
 
     def __post_init__(self):
         if self.robot not in (HAND, HERD) + STOCK_ROBOTS:
             raise ValueError(f"unknown robot {self.robot!r}; expected {HAND!r}, {HERD!r} or one of {STOCK_ROBOTS}")
         if self.robot != HERD and np.any(np.asarray(self.alpha) != 0.0):
             raise ValueError(f"alpha is only used with robot={HERD!r}; got robot={self.robot!r}, alpha={self.alpha}")
+        if self.servo_targets is not None and self.servo_targets not in SERVO_MODES:
+            raise ValueError(f"unknown servo_targets {self.servo_targets!r}; expected one of {SERVO_MODES}")
+        if self.servo_targets == "incremental" and self.robot in STOCK_ROBOTS:
+            raise ValueError(f"incremental servo targets drive the hand's servos; stock robot {self.robot!r} has none")
+
+    @property
+    def servo_mode(self) -> str:
+        """The hand's action this factory's envs use."""
+        if self.servo_targets is not None:
+            return self.servo_targets
+        return "absolute" if self.robot in STOCK_ROBOTS else "incremental"
 
     def make_robosuite_env(self):
         """The bare ``HerdDexYCB`` robosuite environment."""
@@ -95,4 +196,5 @@ class HandTaskFactory:
                               use_camera_obs=False, hard_reset=False, **options)
 
     def __call__(self) -> HandTaskEnv:
-        return HandTaskEnv(self.make_robosuite_env(), obs_dtype=np.float64)
+        return HandTaskEnv(self.make_robosuite_env(), obs_dtype=np.float64, servo_targets=self.servo_mode,
+                           servo_rate=self.servo_rate, end_on_success=self.end_on_success)

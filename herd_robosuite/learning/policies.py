@@ -55,7 +55,8 @@ class GaussianMLPPolicy(nn.Module):
     :param act_dim: length of the flat action.
     :param hidden_sizes: widths of the hidden layers.
     :param activation: ``"tanh"`` (mjrl's choice) or ``"relu"``.
-    :param init_log_std: initial log standard deviation of every action dimension.
+    :param init_log_std: initial log standard deviation: one value for every action
+        dimension, or one per dimension.
     :param min_log_std: lower clamp of the log-std, applied after every update.
     :param normalize_obs: normalise observations by a running mean/std stored in
         the policy (updated by the trainer with :meth:`update_normalizer`).
@@ -71,7 +72,7 @@ class GaussianMLPPolicy(nn.Module):
         act_dim: int,
         hidden_sizes: Sequence[int] = (32, 32),
         activation: str = "tanh",
-        init_log_std: float = 0.0,
+        init_log_std: float | Sequence[float] = 0.0,
         min_log_std: float = -3.0,
         normalize_obs: bool = True,
         obs_clip: float = 10.0,
@@ -98,7 +99,10 @@ class GaussianMLPPolicy(nn.Module):
             layers[-1].weight.mul_(0.01)
             layers[-1].bias.mul_(0.0)
         self.mean_net = nn.Sequential(*layers)
-        self.log_std = nn.Parameter(torch.full((self.act_dim,), float(init_log_std), dtype=torch.float64))
+        init = np.asarray(init_log_std, dtype=np.float64)
+        if init.shape not in ((), (self.act_dim,)) or not np.all(np.isfinite(init)):
+            raise ValueError(f"init_log_std must be a finite number or {self.act_dim} finite numbers, got {init_log_std!r}")
+        self.log_std = nn.Parameter(torch.tensor(np.broadcast_to(init, (self.act_dim,)), dtype=torch.float64))
         self.register_buffer("obs_mean", torch.zeros(self.obs_dim, dtype=torch.float64))
         self.register_buffer("obs_var", torch.ones(self.obs_dim, dtype=torch.float64))
         self.register_buffer("obs_count", torch.tensor(1e-4, dtype=torch.float64))

@@ -82,7 +82,7 @@ class TrainConfig:
     cg_iterations: int = 10
     cg_damping: float = 1e-4
     policy_hidden: tuple[int, ...] = (32, 32)
-    init_log_std: float = 0.0
+    init_log_std: float | Sequence[float] = 0.0
     min_log_std: float = -3.0
     normalize_obs: bool = True
     baseline_hidden: tuple[int, ...] = (32, 32)
@@ -108,7 +108,7 @@ class TrainConfig:
             if spec.name in ("env_factory", "demonstration"):
                 continue
             value = getattr(self, spec.name)
-            out[spec.name] = list(value) if isinstance(value, tuple) else value
+            out[spec.name] = list(value) if isinstance(value, (tuple, np.ndarray)) else value
         out["env_factory"] = repr(self.env_factory)
         out["demonstration_states"] = None if self.demonstration is None else len(self.demonstration)
         return out
