@@ -32,7 +32,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
 from gymnasium import spaces
 
 from herd_robosuite.gym_adapter import RobosuiteGymEnv
