@@ -1,7 +1,7 @@
 """The expert's figures: success of the shipped expert and of the from-scratch baseline, and their ratio.
 
     python benchmarks/bench_expert.py --scratch runs/expert/008_pudding_box_synthetic/scratch-seed0 \
-        [--scene 008_pudding_box_synthetic] [--episodes 50]
+        [--scene 008_pudding_box_synthetic] [--target sawyer] [--episodes 50]
 
 Both policies are evaluated as ``herd evaluate`` does (deterministic, from the
 demonstration's initial state, on the hand). The baseline is a run of
@@ -56,15 +56,17 @@ def plot(expert_log: Path, scratch_log: Path, out: Path, scene: str) -> Path:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scene", default="008_pudding_box_synthetic")
+    parser.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
     parser.add_argument("--scratch", required=True, help="run folder of `herd train-expert --curriculum scratch`")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args(argv)
 
     scratch = Path(args.scratch)
-    expert = evaluate(args.scene, episodes=args.episodes, workers=args.workers)
-    baseline = evaluate(args.scene, str(scratch / "policy.safetensors"), episodes=args.episodes, workers=args.workers)
-    logs = {"expert": expert_dir(args.scene) / "progress.csv", "scratch": scratch / "progress.csv"}
+    expert = evaluate(args.scene, target=args.target, episodes=args.episodes, workers=args.workers)
+    baseline = evaluate(args.scene, str(scratch / "policy.safetensors"), target=args.target, episodes=args.episodes,
+                        workers=args.workers)
+    logs = {"expert": expert_dir(args.scene, args.target) / "progress.csv", "scratch": scratch / "progress.csv"}
     steps = {name: int(read_csv(path)[-1]["total_steps"]) for name, path in logs.items()}
     iterations = {name: len(read_csv(path)) for name, path in logs.items()}
     # None when the baseline never succeeded: the ratio is then unbounded (and not valid JSON as inf).

@@ -7,9 +7,11 @@ same budget whose episodes all start from the demonstration's initial state
 (``curriculum="scratch"``): the curriculum's benefit is then the ratio of the
 two runs' success from that state.
 
-Shipped experts live in ``herd_robosuite/tasks/data/experts/<scene>/``:
-``policy.safetensors``, ``expert.json`` (command, seed, wall time, evaluation)
-and the run's ``progress.csv`` / ``learning_curve.png``.
+Shipped experts live in ``herd_robosuite/tasks/data/experts/<scene>/<target>/``,
+one per target because the Sawyer- and Jaco-target α = 0 robots observe
+different synchronised joints: ``policy.safetensors``, ``expert.json``
+(command, seed, wall time, evaluation) and the run's ``progress.csv`` /
+``learning_curve.png``.
 """
 from __future__ import annotations
 
@@ -40,13 +42,13 @@ EXPLORATION_STD = {"arm": 0.05, "elbow": 0.05, "wrist": 0.2, "fingers": 0.37, "g
 MIN_LOG_STD = -4.0
 
 
-def expert_dir(scene: str) -> Path:
-    return EXPERT_ROOT / scene
+def expert_dir(scene: str, target: str = "sawyer") -> Path:
+    return EXPERT_ROOT / scene / target
 
 
-def shipped_expert(scene: str) -> Path | None:
-    """The shipped expert policy of ``scene``, or None."""
-    path = expert_dir(scene) / "policy.safetensors"
+def shipped_expert(scene: str, target: str = "sawyer") -> Path | None:
+    """The shipped expert policy of ``scene`` for ``target``'s α = 0 robot, or None."""
+    path = expert_dir(scene, target) / "policy.safetensors"
     return path if path.is_file() else None
 
 
@@ -114,9 +116,10 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     from herd_robosuite.learning.policies import load_policy
 
     if policy is None:
-        found = shipped_expert(scene)
+        found = shipped_expert(scene, target)
         if found is None:
-            raise FileNotFoundError(f"scene {scene!r} has no shipped expert ({expert_dir(scene)}); pass --policy")
+            raise FileNotFoundError(f"scene {scene!r} has no shipped expert for target {target!r} "
+                                    f"({expert_dir(scene, target)}); pass --policy")
         policy = str(found)
     # The policy's observation says which hand action it was trained with.
     layout = [name for name, _ in load_policy(policy).observation_layout]
@@ -130,9 +133,9 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
 
 
 def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summary: dict) -> Path:
-    """Copy a finished run's policy, log and curve into the package as ``scene``'s expert."""
+    """Copy a finished run's policy, log and curve into the package as ``scene``'s expert for its target."""
     run = Path(run_dir)
-    out = expert_dir(scene)
+    out = expert_dir(scene, summary["target"])
     out.mkdir(parents=True, exist_ok=True)
     for name in ("policy.safetensors", "progress.csv", "learning_curve.png"):
         if (run / name).is_file():

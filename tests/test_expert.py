@@ -112,14 +112,14 @@ def test_evaluate_without_a_policy_needs_a_shipped_expert(monkeypatch, tmp_path)
 
     monkeypatch.setattr(expert, "EXPERT_ROOT", tmp_path)
     assert shipped_expert(SCENE) is None
-    with pytest.raises(FileNotFoundError, match="has no shipped expert"):
+    with pytest.raises(FileNotFoundError, match="has no shipped expert for target 'sawyer'"):
         evaluate(SCENE)
 
 
 def test_the_shipped_expert_succeeds_from_the_demonstrations_initial_state():
     """The policy in the package, on the hand, deterministic, from frame 0 (``herd evaluate`` without --policy)."""
-    path = shipped_expert(SCENE)
-    assert path is not None and (path.parent / "expert.json").is_file() and (path.parent / "progress.csv").is_file()
+    path = shipped_expert(SCENE, "sawyer")
+    assert path is not None and path.parent.name == "sawyer" and (path.parent / "expert.json").is_file() and (path.parent / "progress.csv").is_file()
     meta = json.loads((path.parent / "expert.json").read_text())
     assert meta["command"].startswith("herd train-expert --scene " + SCENE) and meta["evaluation"]["episodes"] == 50
     result = evaluate(SCENE, episodes=2, workers=1)

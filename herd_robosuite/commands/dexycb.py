@@ -47,8 +47,9 @@ def _scenes(args) -> int:
 
     scenes = []
     for s in list_scenes():
-        expert = shipped_expert(s.name)
-        scenes.append(dict(s.describe(), expert=None if expert is None else str(expert)))
+        experts = {target: shipped_expert(s.name, target) for target in ("sawyer", "jaco")}
+        scenes.append(dict(s.describe(), expert=None if experts["sawyer"] is None else str(experts["sawyer"]),
+                           experts={t: None if e is None else str(e) for t, e in experts.items()}))
     if args.json:
         emit({"scenes": scenes}, True)
     else:
