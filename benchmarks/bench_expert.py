@@ -23,23 +23,23 @@ from herd_robosuite.learning.logging_utils import read_csv
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
-def plot(expert_log: Path, scratch_log: Path, out: Path, scene: str) -> Path:
+def plot(expert_rows: list[dict], scratch_rows: list[dict], out: Path, scene: str) -> Path:
+    """Both runs' ``progress.csv`` rows (``read_csv``) as one figure at ``out``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    for label, path, colour in (("reverse curriculum", expert_log, "tab:blue"), ("from scratch", scratch_log, "tab:red")):
-        rows = read_csv(path)
+    for label, rows, colour in (("reverse curriculum", expert_rows, "tab:blue"),
+                                ("from scratch", scratch_rows, "tab:red")):
         ax.plot([float(r["total_steps"]) for r in rows], [float(r["success_rate"]) for r in rows], color=colour,
                 label=f"{label}: success of the iteration's episodes")
     ax.set_xlabel("environment steps")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
     frames = ax.twinx()
-    rows = read_csv(expert_log)
-    frames.plot([float(r["total_steps"]) for r in rows], [float(r["curriculum_index"]) for r in rows],
+    frames.plot([float(r["total_steps"]) for r in expert_rows], [float(r["curriculum_index"]) for r in expert_rows],
                 color="tab:blue", linestyle=":", label="reverse curriculum: start frame")
     frames.set_ylabel("start frame of the demonstration")
     lines = ax.get_legend_handles_labels()
@@ -67,18 +67,18 @@ def main(argv=None) -> int:
     baseline = evaluate(args.scene, str(scratch / "policy.safetensors"), target=args.target, episodes=args.episodes,
                         workers=args.workers)
     logs = {"expert": expert_dir(args.scene, args.target) / "progress.csv", "scratch": scratch / "progress.csv"}
-    steps = {name: int(read_csv(path)[-1]["total_steps"]) for name, path in logs.items()}
-    iterations = {name: len(read_csv(path)) for name, path in logs.items()}
+    rows = {name: read_csv(path) for name, path in logs.items()}
+    steps = {name: int(log[-1]["total_steps"]) for name, log in rows.items()}
+    iterations = {name: len(log) for name, log in rows.items()}
     # None when the baseline never succeeded: the ratio is then unbounded (and not valid JSON as inf).
     ratio = expert["success"] / baseline["success"] if baseline["success"] > 0 else None
     out = {"scene": args.scene, "episodes": args.episodes,
            "expert_success": expert["success"], "scratch_success": baseline["success"],
            "curriculum_vs_scratch": ratio, "scratch_never_succeeded": baseline["success"] == 0,
            "iterations": iterations, "env_steps": steps,
-           "best_iteration_success": {name: max(float(r["success_rate"]) for r in read_csv(path))
-                                      for name, path in logs.items()},
+           "best_iteration_success": {name: max(float(r["success_rate"]) for r in log) for name, log in rows.items()},
            "expert": expert, "scratch": baseline}
-    out["plot"] = str(plot(logs["expert"], logs["scratch"], RESULTS / f"expert_{args.scene}_curriculum_vs_scratch.png",
+    out["plot"] = str(plot(rows["expert"], rows["scratch"], RESULTS / f"expert_{args.scene}_curriculum_vs_scratch.png",
                            args.scene))
     (RESULTS / f"expert_{args.scene}.json").write_text(json.dumps(out, indent=2, default=str) + "\n")
     print(json.dumps(out, indent=2, default=str))

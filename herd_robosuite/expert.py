@@ -121,12 +121,13 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
             raise FileNotFoundError(f"scene {scene!r} has no shipped expert for target {target!r} "
                                     f"({expert_dir(scene, target)}); pass --policy")
         policy = str(found)
+    loaded = load_policy(policy)
     # The policy's observation says which hand action it was trained with.
-    layout = [name for name, _ in load_policy(policy).observation_layout]
+    layout = [name for name, _ in loaded.observation_layout]
     servo = "incremental" if SERVO_TARGETS_KEY in layout else "absolute"
     factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo)
     start = 0 if robot in (HAND, "herd") else None
-    result = evaluate_policy(policy, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
+    result = evaluate_policy(loaded, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
                              start_state=start, n_workers=workers)
     result.update(policy=str(policy), scene=scene, robot=robot, target=target)
     return result

@@ -74,9 +74,9 @@ class HandTaskEnv(RobosuiteGymEnv):
         self._incremental = servo_targets == "incremental"
         if self._incremental:
             env._require_hand("incremental servo targets")
-            start = env.action_dim - env.robots[0].gripper["right"].dof
-            self._hand = slice(start, start + len(env._hand_actuators))
-            self._targets = np.zeros(len(env._hand_actuators))
+            groups = self.action_groups()
+            self._hand = slice(groups[HAND_GROUPS[0][0]].start, groups[HAND_GROUPS[-1][0]].stop)
+            self._targets = np.zeros(self._hand.stop - self._hand.start)
             size = self.observation_space.shape[0] + self._targets.size
             self.observation_space = spaces.Box(-np.inf, np.inf, shape=(size,), dtype=self.obs_dtype)
 
@@ -102,10 +102,8 @@ class HandTaskEnv(RobosuiteGymEnv):
     def _read_targets(self) -> None:
         """The servo targets the reset left, normalised to [-1, 1] by the control ranges."""
         if self._incremental:
-            model, data = self.env.sim.model._model, self.env.sim.data._data
-            low, high = model.actuator_ctrlrange[self.env._hand_actuators].T
-            ctrl = data.ctrl[self.env._hand_actuators]
-            self._targets = np.clip(2.0 * (ctrl - low) / np.maximum(high - low, 1e-12) - 1.0, -1.0, 1.0)
+            ctrl = self.env.sim.data._data.ctrl[self.env._hand_actuators]
+            self._targets = self.env.hand_action(ctrl)[self._hand]
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         observation, info = super().reset(seed=seed, options=options)

@@ -111,13 +111,15 @@ class ObstacleShield:
         mujoco.mj_step(env.model, scratch, nstep=env.n_substeps * self.config.brake_steps)
         return np.stack([after_step, env.joint_layout.error(scratch.qpos, env.data.qpos)])
 
-    def step_response(self, action: np.ndarray, delta: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    def step_response(self, action: np.ndarray, delta: float = 0.1, base: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
         """``(b, A)`` with the motions of ``step_motion`` ≈ ``b + A·(a − action)`` near ``action``.
 
         ``b`` is (2, nv), ``A`` (2, nv, nu). Each column of ``A`` is a finite
         difference toward the inside of [-1, 1], so no probe is clipped.
+        ``base``: ``step_motion(action)`` where the caller has simulated it already.
         """
-        base = self.step_motion(action)
+        base = self.step_motion(action) if base is None else base
         columns = []
         for k in range(len(action)):
             probe = action.copy()
@@ -131,15 +133,15 @@ class ObstacleShield:
         margin = self.config.margin
         return gap - self.config.rate * (gap - margin), margin
 
-    def constraints(self, links: list[tuple[float, np.ndarray]], around: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
+    def constraints(self, links: list[tuple[float, np.ndarray]], around: np.ndarray,
+                    motion: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Rows ``G`` and bounds ``h`` of ``G·a ≥ h``, two per near link, linearised ``around`` an action.
 
         With ``m(a) = b + A·(a − around)`` the predicted motion, a link's gap
         ``gap + push·m(a)`` must stay above its ``floors``: after this step,
-        and once the arm has braked.
+        and once the arm has braked. ``motion``: ``step_motion(around)``, if known.
         """
-        (step_base, brake_base), (step_response, brake_response) = self.step_response(around)
+        (step_base, brake_base), (step_response, brake_response) = self.step_response(around, base=motion)
         rows, bounds = [], []
         for gap, push in links:
             for base, response, floor in zip((step_base, brake_base), (step_response, brake_response),
@@ -160,13 +162,17 @@ class ObstacleShield:
         """
         action = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
         links = self.near_links()
-        # One rollout tells whether the policy's action keeps the rules; linearising takes nu + 1.
-        if not links or self.worst_slack(links, action) >= -FEASIBILITY_TOLERANCE:
+        if not links:
+            return action
+        # One rollout tells whether the policy's action keeps the rules; linearising takes nu more.
+        motion = self.step_motion(action)
+        if self.slack(links, motion) >= -FEASIBILITY_TOLERANCE:
             return action
         self.interventions += 1
         around = action
         for iteration in range(self.max_iterations):
-            G, h = self.constraints(links, around)
+            G, h = self.constraints(links, around, motion)
+            motion = None  # known only for the policy's own action
             if iteration > 0 and (G @ around - h).min() >= -FEASIBILITY_TOLERANCE:  # exact where linearised
                 return around
             result = minimize(
@@ -180,7 +186,10 @@ class ObstacleShield:
 
     def worst_slack(self, links: list[tuple[float, np.ndarray]], action: np.ndarray) -> float:
         """How far (m) ``action`` keeps above the ``floors`` at worst, from simulated motion; < 0 breaks one."""
-        motion = self.step_motion(action)
+        return self.slack(links, self.step_motion(action))
+
+    def slack(self, links: list[tuple[float, np.ndarray]], motion: np.ndarray) -> float:
+        """:meth:`worst_slack` of the action whose ``step_motion`` is ``motion``."""
         return min(
             min(gap + push @ moved - floor for moved, floor in zip(motion, self.floors(gap))) for gap, push in links
         )
