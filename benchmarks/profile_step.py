@@ -11,11 +11,21 @@ prints the ratio the evolving robot would reach if everything outside physics
 cost exactly what it costs the stock robot (``ratio_if_rest_equal``), and the
 physics split of MuJoCo's own stage timers per substep.
 
-Each figure is the median over ``--repeats`` interleaved runs.
+``--ablate`` adds a bound on what the hand's own physics costs: ``mj_step`` in a
+tight loop (no robosuite around it) from the states each env visited, for the
+stock model, the evolving one, and the evolving one with parts of the hand's
+physics switched off — its collision geoms (the explicit finger pairs stay),
+the air's drag (``opt.density``/``viscosity``, on every body), its gravity
+compensation, and all three. These variants are not the robot the issue asks
+for; they show how far from the 0.8 budget even a model without them would be.
+
+Each figure is the median over ``--repeats`` interleaved runs (the ablation
+takes the fastest, the least disturbed, run of each variant).
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import json
 import time
 
@@ -103,10 +113,81 @@ def profile(target: str, steps: int, repeats: int) -> dict:
     return out
 
 
+def _record_states(env, n: int = 60, seed: int = 0) -> list:
+    """(qpos, qvel, ctrl) after each of ``n`` random env steps: the states the ablation replays."""
+    rng = np.random.default_rng(seed)
+    low, high = env.action_spec
+    env.reset()
+    states = []
+    for _ in range(n):
+        env.step(rng.uniform(low, high))
+        data = env.sim.data._data
+        states.append((data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()))
+    return states
+
+
+def _tight_step_us(model, states, substeps: int) -> float:
+    """Mean ``mj_step`` time (us) over ``substeps`` steps from each recorded state."""
+    data = mujoco.MjData(model)
+    total = 0.0
+    for qpos, qvel, ctrl in states:
+        data.qpos[:], data.qvel[:], data.ctrl[:] = qpos, qvel, ctrl
+        mujoco.mj_forward(model, data)
+        start = time.perf_counter()
+        for _ in range(substeps):
+            mujoco.mj_step(model, data)
+        total += time.perf_counter() - start
+    return 1e6 * total / (len(states) * substeps)
+
+
+def ablate(target: str, repeats: int) -> dict:
+    """``mj_step`` of stock, herd, and herd without parts of the hand's physics (see module doc)."""
+    herd = make_env("Lift", target, 0.5)
+    stock = robosuite.make("Lift", robots=STOCK[target][0], has_renderer=False,
+                           has_offscreen_renderer=False, use_camera_obs=False)
+    states = {"herd": _record_states(herd), "stock": _record_states(stock)}
+    base = herd.sim.model._model
+    hand_geoms = [g for g in range(base.ngeom)
+                  if (mujoco.mj_id2name(base, mujoco.mjtObj.mjOBJ_GEOM, g) or "").startswith("gripper0_")]
+
+    def no_hand_collision(m):
+        m.geom_contype[hand_geoms] = 0
+        m.geom_conaffinity[hand_geoms] = 0
+
+    def no_air(m):
+        m.opt.density, m.opt.viscosity = 0.0, 0.0
+
+    def no_gravcomp(m):
+        m.body_gravcomp[:] = 0.0
+
+    edits = {"herd_without_hand_collision": [no_hand_collision], "herd_without_air_drag": [no_air],
+             "herd_without_gravcomp": [no_gravcomp],
+             "herd_without_all_three": [no_hand_collision, no_air, no_gravcomp]}
+    variants = {"stock": (stock.sim.model._model, "stock"), "herd": (base, "herd")}
+    for name, changes in edits.items():
+        model = copy.deepcopy(base)
+        for change in changes:
+            change(model)
+        variants[name] = (model, "herd")
+    substeps = int(round(herd.control_timestep / base.opt.timestep))
+    times = {name: [] for name in variants}
+    for _ in range(repeats):
+        for name, (model, source) in variants.items():
+            times[name].append(_tight_step_us(model, states[source], substeps))
+    best = {name: round(float(min(rows)), 1) for name, rows in times.items()}
+    return {"mj_step_us": best,
+            "herd_vs_stock": {name: round(us / best["stock"], 2) for name, us in best.items()}}
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
     parser.add_argument("--steps", type=int, default=270)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--ablate", action="store_true",
+                        help="also time mj_step without parts of the hand's physics (module doc)")
     args = parser.parse_args()
-    print(json.dumps(profile(args.target, args.steps, args.repeats), indent=2))
+    result = profile(args.target, args.steps, args.repeats)
+    if args.ablate:
+        result["ablation"] = ablate(args.target, max(args.repeats, 5))
+    print(json.dumps(result, indent=2))
