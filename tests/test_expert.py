@@ -116,14 +116,18 @@ def test_evaluate_without_a_policy_needs_a_shipped_expert(monkeypatch, tmp_path)
         evaluate(SCENE)
 
 
-def test_the_shipped_expert_succeeds_from_the_demonstrations_initial_state():
-    """The policy in the package, on the hand, deterministic, from frame 0 (``herd evaluate`` without --policy)."""
-    path = shipped_expert(SCENE, "sawyer")
-    assert path is not None and path.parent.name == "sawyer" and (path.parent / "expert.json").is_file() and (path.parent / "progress.csv").is_file()
+@pytest.mark.parametrize("target", ["sawyer", "jaco"])
+def test_the_shipped_expert_succeeds_from_the_demonstrations_initial_state(target):
+    """The policy in the package, on the target's hand, deterministic, from frame 0
+    (``herd evaluate --target T`` without --policy)."""
+    path = shipped_expert(SCENE, target)
+    assert path is not None and path.parent.name == target
+    assert (path.parent / "expert.json").is_file() and (path.parent / "progress.csv").is_file()
     meta = json.loads((path.parent / "expert.json").read_text())
     assert meta["command"].startswith("herd train-expert --scene " + SCENE) and meta["evaluation"]["episodes"] == 50
-    result = evaluate(SCENE, episodes=2, workers=1)
-    assert result["success"] == 1.0 and result["robot"] == "hand", result
+    assert meta["target"] == target
+    result = evaluate(SCENE, target=target, episodes=2, workers=1)
+    assert result["success"] == 1.0 and result["robot"] == "hand" and result["target"] == target, result
 
 
 def test_train_expert_then_evaluate_from_the_command_line(tmp_path):

@@ -76,6 +76,19 @@ def test_resume_after_a_crash_continues_exactly(tmp_path, monkeypatch):
         train(_config(tmp_path / "crashed", resume=True, horizon=30, n_iterations=6))
 
 
+def test_a_run_that_stopped_on_success_stays_stopped_when_resumed(tmp_path):
+    """``stop_success`` ends a run early; resuming it with the same target trains
+    nothing more, resuming it without one carries on to ``n_iterations``."""
+    settings = dict(demonstration=None, curriculum=None, stop_success=0.0, tensorboard=False)
+    first = train(_config(tmp_path / "run", **settings))
+    assert first.iterations == 1  # every rate is >= 0: the first iteration meets the target
+    again = train(_config(tmp_path / "run", resume=True, **settings))
+    assert again.iterations == 1 and len(read_csv(again.log_path)) == 1
+    settings["stop_success"] = None
+    onward = train(_config(tmp_path / "run", resume=True, **settings))
+    assert onward.iterations == 5 and len(read_csv(onward.log_path)) == 5
+
+
 def test_curriculum_needs_success_and_demonstration(tmp_path):
     with pytest.raises(ValueError, match="demonstration"):
         Trainer(_config(tmp_path / "a", demonstration=None))

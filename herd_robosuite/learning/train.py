@@ -152,6 +152,9 @@ class Trainer:
         self.iteration = 0
         self.total_steps = 0
         self.elapsed_s = 0.0
+        # The last iteration's success and curriculum stage: a run resumed after it
+        # stopped on ``stop_success`` stops again instead of training on.
+        self.last_outcome: dict | None = None
 
     # ------------------------------------------------------------ building
     def _build(self) -> None:
@@ -193,6 +196,7 @@ class Trainer:
             "policy_config": self.policy.config(),
             "baseline_adam": adam_meta,
             "curriculum": None if self.curriculum is None else self.curriculum.state_dict(),
+            "last_outcome": self.last_outcome,
         }
         write_tensors(self.checkpoint_path, tensors, meta)
         save_policy(self.policy, self.run_dir / POLICY,
@@ -221,6 +225,7 @@ class Trainer:
         self.iteration = int(meta["iteration"])
         self.total_steps = int(meta["total_steps"])
         self.elapsed_s = float(meta["elapsed_s"])
+        self.last_outcome = meta.get("last_outcome")
 
     # ---------------------------------------------------------------- loop
     def _iterate(self) -> dict:
@@ -265,9 +270,9 @@ class Trainer:
         row["sample_s"], row["update_s"] = t1 - t0, t2 - t1
         return row
 
-    def _should_stop(self, row: dict) -> bool:
+    def _should_stop(self, row: dict | None) -> bool:
         target = self.config.stop_success
-        if target is None or math.isnan(row["success_rate"]):
+        if target is None or row is None or math.isnan(row["success_rate"]):
             return False
         if self.curriculum is not None and row["curriculum_index"] != 0:
             return False
@@ -292,10 +297,11 @@ class Trainer:
             row: dict = {}
             curve = None
             try:
-                while self.iteration < cfg.n_iterations:
+                while self.iteration < cfg.n_iterations and not self._should_stop(self.last_outcome):
                     start = time.perf_counter()
                     row = self._iterate()
                     self.iteration += 1
+                    self.last_outcome = {key: row[key] for key in ("success_rate", "curriculum_index") if key in row}
                     self.elapsed_s += time.perf_counter() - start
                     row["wall_s"] = self.elapsed_s
                     log.write(row)
@@ -318,8 +324,6 @@ class Trainer:
                                   f"{self.curriculum.start_index} of {self.curriculum.n_states}")
                     if cfg.plot_every and self.iteration % cfg.plot_every == 0:
                         curve = plot_learning_curve(log.path, self.run_dir / CURVE)
-                    if self._should_stop(row):
-                        break
             finally:
                 bar.close()
                 if writer is not None:
