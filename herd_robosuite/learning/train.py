@@ -63,7 +63,8 @@ class TrainConfig:
     :param curriculum: keyword arguments of :class:`ReverseCurriculum` (besides
         ``n_states`` and ``seed``), or None for episodes from ``env.reset``.
     :param stop_success: stop once an iteration from the demonstration's initial
-        state (or from plain resets without curriculum) reaches this success rate.
+        state (or from plain resets without curriculum) reaches this success rate;
+        resumed with the same target, a run that stopped so trains nothing more.
     :param initial_policy: a saved policy to start from (fine-tuning) instead of a fresh one.
     :param resume: continue from ``run_dir``'s checkpoint; without it an existing
         checkpoint there is an error (never silently overwritten).
