@@ -116,17 +116,20 @@ def test_evaluate_without_a_policy_needs_a_shipped_expert(monkeypatch, tmp_path)
         evaluate(SCENE)
 
 
-@pytest.mark.parametrize("target", ["sawyer", "jaco"])
-def test_the_shipped_expert_succeeds_from_the_demonstrations_initial_state(target):
+SHIPPED = [(SCENE, "sawyer"), (SCENE, "jaco"), ("009_gelatin_box_synthetic", "sawyer")]
+
+
+@pytest.mark.parametrize("scene, target", SHIPPED)
+def test_the_shipped_expert_succeeds_from_the_demonstrations_initial_state(scene, target):
     """The policy in the package, on the target's hand, deterministic, from frame 0
-    (``herd evaluate --target T`` without --policy)."""
-    path = shipped_expert(SCENE, target)
+    (``herd evaluate --scene S --target T`` without --policy)."""
+    path = shipped_expert(scene, target)
     assert path is not None and path.parent.name == target
     assert (path.parent / "expert.json").is_file() and (path.parent / "progress.csv").is_file()
     meta = json.loads((path.parent / "expert.json").read_text())
-    assert meta["command"].startswith("herd train-expert --scene " + SCENE) and meta["evaluation"]["episodes"] == 50
-    assert meta["target"] == target
-    result = evaluate(SCENE, target=target, episodes=2, workers=1)
+    assert meta["command"].startswith("herd train-expert --scene " + scene) and meta["evaluation"]["episodes"] == 50
+    assert meta["target"] == target and meta["evaluation"]["success"] >= 0.8
+    result = evaluate(scene, target=target, episodes=2, workers=1)
     assert result["success"] == 1.0 and result["robot"] == "hand" and result["target"] == target, result
 
 
