@@ -19,6 +19,7 @@ from pathlib import Path
 
 from herd_robosuite.expert import evaluate, expert_dir
 from herd_robosuite.learning.logging_utils import read_csv
+from herd_robosuite.models.space import TARGETS
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -56,7 +57,7 @@ def plot(expert_rows: list[dict], scratch_rows: list[dict], out: Path, scene: st
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scene", default="008_pudding_box_synthetic")
-    parser.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
+    parser.add_argument("--target", default="sawyer", choices=TARGETS)
     parser.add_argument("--scratch", required=True, help="run folder of `herd train-expert --curriculum scratch`")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--workers", type=int, default=None)

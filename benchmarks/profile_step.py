@@ -35,6 +35,7 @@ import numpy as np
 import robosuite
 
 from herd_robosuite.evolution import STOCK, make_env
+from herd_robosuite.models.space import TARGETS
 
 STAGES = ("POSITION", "POS_COLLISION", "POS_MAKE", "VELOCITY", "CONSTRAINT", "ADVANCE")
 
@@ -181,7 +182,7 @@ def ablate(target: str, repeats: int) -> dict:
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
+    parser.add_argument("--target", default="sawyer", choices=TARGETS)
     parser.add_argument("--steps", type=int, default=270)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--ablate", action="store_true",

@@ -12,7 +12,7 @@ import robosuite
 from tqdm import tqdm
 
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
-from herd_robosuite.models.space import load_space
+from herd_robosuite.models.space import TARGETS, load_space
 from herd_robosuite.throughput import step_ratio
 
 PENETRATION_LIMIT = 0.005  # m
@@ -117,7 +117,7 @@ def run(quick: bool = False) -> dict:
         set_alpha(env, a)
         times.append(time.perf_counter() - t)
     result["inplace_update_ms"] = float(np.median(times) * 1000)
-    for target in ("sawyer", "jaco"):
+    for target in TARGETS:
         stock = _stock_make(target)
         herd = make_env("Lift", target, 0.5)
         rates = step_ratio(herd, stock, steps=steps, chunks=4 if quick else 10)
@@ -127,7 +127,7 @@ def run(quick: bool = False) -> dict:
         stock.close()
         herd.close()
     failures = []
-    for target in ("sawyer", "jaco"):
+    for target in TARGETS:
         failures += stability_sweep(target, random_alphas=10 if quick else 200, steps=50 if quick else 200)
     result["stability_sweep_failures"] = len(failures)
     result["stability_failure_examples"] = failures[:5]

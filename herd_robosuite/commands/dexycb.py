@@ -43,11 +43,12 @@ def _bench_tasks(args) -> int:
 def _scenes(args) -> int:
     from herd_robosuite.cli import emit
     from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.models.space import TARGETS
     from herd_robosuite.tasks.scenes import list_scenes
 
     scenes = []
     for s in list_scenes():
-        experts = {target: shipped_expert(s.name, target) for target in ("sawyer", "jaco")}
+        experts = {target: shipped_expert(s.name, target) for target in TARGETS}
         scenes.append(dict(s.describe(), expert=None if experts["sawyer"] is None else str(experts["sawyer"]),
                            experts={t: None if e is None else str(e) for t, e in experts.items()}))
     if args.json:

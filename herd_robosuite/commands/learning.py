@@ -92,10 +92,11 @@ def _evaluate(args: argparse.Namespace) -> int:
 def register(subparsers) -> None:
     from herd_robosuite.expert import CURRICULA
     from herd_robosuite.learning.hand_task import HAND, HERD, STOCK_ROBOTS
+    from herd_robosuite.models.space import TARGETS
 
     tr = subparsers.add_parser("train-expert", help="train the expert on the hand (NPG + reverse curriculum from the demo)")
     tr.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
-    tr.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"), help="whose alpha = 0 robot (default sawyer)")
+    tr.add_argument("--target", default="sawyer", choices=TARGETS, help="whose alpha = 0 robot (default sawyer)")
     tr.add_argument("--curriculum", default="reverse", choices=CURRICULA,
                     help="'reverse' (default) or 'scratch': every episode from the demo's initial state")
     tr.add_argument("--iterations", type=int, default=300, help="NPG iterations (default 300)")
@@ -125,7 +126,7 @@ def register(subparsers) -> None:
     ev.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
     ev.add_argument("--robot", default=HAND, choices=(HAND, HERD) + STOCK_ROBOTS,
                     help=f"'{HAND}' (alpha = 0 robot, default), '{HERD}' (with --alpha) or a stock robot")
-    ev.add_argument("--target", default="sawyer", choices=("sawyer", "jaco"))
+    ev.add_argument("--target", default="sawyer", choices=TARGETS)
     ev.add_argument("--alpha", help="with --robot herd: one value for every parameter, or D comma-separated values")
     ev.add_argument("--episodes", type=int, default=50)
     ev.add_argument("--seed", type=int, default=12345)
