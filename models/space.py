@@ -90,6 +90,78 @@ class ParameterSpace:
             out.setdefault(p.kind, []).append(i)
         return out
 
+    @property
+    def sync_joints(self) -> set[str]:
+        """Names of the gripper's synchronised joints (frozen on the hand, the stock fingers' joints at alpha = 1)."""
+        return {sync["name"] for finger in self.fingers.values() for sync in finger["sync"]}
+
+    def parameter_groups(self) -> dict[str, list[int]]:
+        """Parameter indices by the part of the robot they change, in the order a reader meets them.
+
+        Finer than :meth:`groups`: joint ranges split into the fingers', the
+        synchronised joints' (the stock gripper's slides) and the wrist's. These are
+        the rows of the sensitivity table (``benchmarks/bench_sensitivity.py``) and the
+        group names ``parse_alpha`` accepts.
+        """
+        sync = self.sync_joints
+        out: dict[str, list[int]] = {name: [] for name in PARAMETER_GROUPS}
+        for i, p in enumerate(self.parameters):
+            if p.kind == "joint_range":
+                joints = set(p.spec["joints"])
+                group = ("synchronised_joints" if joints <= sync else "wrist" if all(j.startswith("WR") for j in joints)
+                         else "finger_joint_ranges")
+            else:
+                group = _KIND_GROUP[p.kind]
+            out[group].append(i)
+        return {name: idx for name, idx in out.items() if idx}
+
+    def parse_alpha(self, text: str) -> np.ndarray:
+        """Alpha from a command line: ``V`` (every parameter), ``V1,...,VD``, or ``NAME=V,...``.
+
+        ``NAME`` is a parameter or a group of :meth:`parameter_groups`; parameters not
+        named stay at 0 (the hand). Raises ValueError saying what was expected.
+        """
+        parts = [part.strip() for part in str(text).split(",") if part.strip()]
+        expected = (f"one number, {self.dim} comma-separated numbers, or NAME=VALUE pairs with NAME a parameter "
+                    f"or one of the groups {sorted(self.parameter_groups())}")
+        if not parts:
+            raise ValueError(f"empty alpha; expected {expected}")
+        if all("=" in part for part in parts):
+            alpha = np.zeros(self.dim)
+            groups = self.parameter_groups()
+            for part in parts:
+                name, _, value = part.partition("=")
+                name = name.strip()
+                if name in groups:
+                    where = groups[name]
+                elif name in self.names:
+                    where = [self.index(name)]
+                else:
+                    raise ValueError(f"alpha names {name!r}, which is neither a parameter of target {self.target!r} "
+                                     f"nor a group; expected {expected}")
+                alpha[where] = _number(value, expected)
+            return self.validate(alpha)
+        if any("=" in part for part in parts):
+            raise ValueError(f"alpha {text!r} mixes numbers and NAME=VALUE pairs; expected {expected}")
+        values = [_number(part, expected) for part in parts]
+        if len(values) not in (1, self.dim):
+            raise ValueError(f"alpha has {len(values)} values; expected {expected}")
+        return self.validate(values[0] if len(values) == 1 else values)
+
+
+# Row order of ``parameter_groups``; parameter kinds other than joint ranges map onto one group each.
+PARAMETER_GROUPS = ("finger_lengths", "finger_joint_ranges", "synchronised_joints", "finger_shapes", "knuckles",
+                    "palm", "wrist", "arm_length", "elbow")
+_KIND_GROUP = {"segment": "finger_lengths", "shape": "finger_shapes", "knuckle": "knuckles", "palm": "palm",
+               "arm_length": "arm_length", "elbow": "elbow"}
+
+
+def _number(text: str, expected: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"alpha value {text.strip()!r} is not a number; expected {expected}") from None
+
 
 @functools.lru_cache(maxsize=None)
 def load_space(target: str) -> ParameterSpace:

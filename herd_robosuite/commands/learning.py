@@ -81,8 +81,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     alpha = 0.0
     if args.alpha is not None:
-        values = [float(v) for v in args.alpha.split(",")]
-        alpha = values[0] if len(values) == 1 else tuple(load_space(args.target).validate(values))
+        alpha = tuple(float(v) for v in load_space(args.target).parse_alpha(args.alpha))
     result = evaluate(args.scene, args.policy, robot=args.robot, target=args.target, alpha=alpha,
                       episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic, workers=args.workers)
     emit(result, args.json)
@@ -127,7 +126,8 @@ def register(subparsers) -> None:
     ev.add_argument("--robot", default=HAND, choices=(HAND, HERD) + STOCK_ROBOTS,
                     help=f"'{HAND}' (alpha = 0 robot, default), '{HERD}' (with --alpha) or a stock robot")
     ev.add_argument("--target", default="sawyer", choices=TARGETS)
-    ev.add_argument("--alpha", help="with --robot herd: one value for every parameter, or D comma-separated values")
+    ev.add_argument("--alpha", help="with --robot herd: one value for every parameter, D comma-separated values, "
+                                    "or NAME=VALUE pairs (parameters or groups such as elbow, arm_length; the rest 0)")
     ev.add_argument("--episodes", type=int, default=50)
     ev.add_argument("--seed", type=int, default=12345)
     ev.add_argument("--stochastic", action="store_true", help="sample actions instead of the policy's mean")
