@@ -30,6 +30,10 @@ HAND_CONTACT = {"solref": HAND_CONTACT_SOLREF, "solimp": HAND_CONTACT_SOLIMP, "s
 # gravity-compensated, so these are the forces it can exert on the world.
 ELBOW_FORCE_LIMITS = (20.0, 5.0)
 STOCK_COLLISION_RGBA = (0.3, 0.3, 0.3, 1.0)
+# The arm controller's reference frame on the mount (see superset_xml): its bodies and its site.
+CONTROL_BODIES = ("control_forearm", "control_eef")
+CONTROL_SITE = "control_site"
+CONTROL_FOREARM = (0.0, 0.0, 0.43)  # Adroit's wrist (0.396) plus palm (0.034) offsets along the forearm
 
 
 def _fmt(values) -> str:
@@ -139,6 +143,18 @@ def superset_xml(space: ParameterSpace) -> etree._Element:
     etree.SubElement(eef, "site", name="grip_site", pos="0 0 0", size="0.01", rgba="1 0 0 0.5", type="sphere", group="1")
     etree.SubElement(eef, "site", name="grip_site_cylinder", pos="0 0 0", size="0.005 10", rgba="0 1 0 0.3",
                      type="cylinder", group="1")
+    # The arm controller's reference: where the grip site is with the elbow and the wrist
+    # at zero, rigidly on the mount (two bodies, each moved by one parameter: the forearm's
+    # length, then the grip site's place on the palm). At alpha = 1, where the elbow and the
+    # wrist are frozen at zero, it is the grip site itself.
+    mount_el = world.find("body[@name='mount']")
+    control = etree.SubElement(mount_el, "body", name=CONTROL_BODIES[0], pos=_fmt(CONTROL_FOREARM))
+    etree.SubElement(control, "inertial", pos="0 0 0", mass="1e-05", diaginertia="1e-10 1e-10 1e-10")
+    control_eef = etree.SubElement(control, "body", name=CONTROL_BODIES[1], pos=_fmt(hand_base().grasp_site_pos),
+                                   quat=_fmt(space.palm["eef"]["quat"]))
+    etree.SubElement(control_eef, "inertial", pos="0 0 0", mass="1e-05", diaginertia="1e-10 1e-10 1e-10")
+    etree.SubElement(control_eef, "site", name=CONTROL_SITE, pos="0 0 0", size="0.005", rgba="0 0 1 0", type="sphere",
+                     group="1")
     # Tendons: those of Adroit's that can bind, plus the stock gripper's distal couplings.
     tendon = parts["tendon"]
     ranges = {j.get("name"): [float(v) for v in j.get("range").split()] for j in root.iter("joint")}

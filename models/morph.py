@@ -297,10 +297,12 @@ def _record(space: ParameterSpace) -> _Recorder:
             fade([f"VS_palm_{k}" for k in range(len(palm["visuals"]))], 0.0, 1.0)
             inertial("palm", base.inertials["palm"], palm["inertial"])
             rec.lerp(("body", "eef", "pos"), base.grasp_site_pos, palm["eef"]["pos"])
+            rec.lerp(("body", "control_eef", "pos"), base.grasp_site_pos, palm["eef"]["pos"])
         elif p.kind == "arm_length":
             s1 = spec["target"] / spec["source"]  # the forearm's scale at alpha_i = 1 (at 0 it is 1)
             rec.lerp(("body", "wrist", "pos"), [0, 0, 0.396], [0, 0, 0.396 * s1])
             rec.lerp(("body", "palm", "pos"), [0, 0, 0.034], [0, 0, 0.034 * s1])
+            rec.lerp(("body", "control_forearm", "pos"), [0, 0, 0.43], [0, 0, 0.43 * s1])  # wrist + palm offsets
             rec.lerp(("geom", "C_forearm1", "size"), [0.05, 0.033], [0.05 * s1, 0.033 * s1], floor=SIZE_FLOOR)
             rec.lerp(("geom", "C_forearm1", "pos"), [0, 0, 0.29], [0, 0, 0.29 * s1])
             rec.lerp(("geom", "C_wrist", "size"), [0.015, 0.01], [0.015 * s1, 0.01 * s1], floor=SIZE_FLOOR)

@@ -27,6 +27,7 @@ from robosuite.robots import ROBOT_CLASS_MAPPING
 from robosuite.robots.fixed_base_robot import FixedBaseRobot
 
 from herd_robosuite.models import build_context
+from herd_robosuite.models.hand_builder import CONTROL_SITE
 from herd_robosuite.models.midphase import MidphaseTrees
 from herd_robosuite.models.morph import morph
 from herd_robosuite.models.space import load_space
@@ -268,6 +269,19 @@ class HerdRobot(FixedBaseRobot):
         super()._load_controller()
         self._herd_action_dim = None
 
+    def _postprocess_part_controller_config(self):
+        """The arm's controller acts on the hand's control site, not on its grip site.
+
+        robosuite's arm controllers track the gripper's grip site, which a stock gripper
+        holds rigidly. The hand moves its grip site with its own elbow and wrist joints;
+        an arm controller tracking it would fight every move of the hand. The control
+        site is where the grip site is with those joints at zero, fixed to the mount, and
+        at alpha = 1 (elbow and wrist frozen at zero) it is the grip site.
+        """
+        super()._postprocess_part_controller_config()
+        for arm in self.arms:
+            self.part_controller_config[arm]["ref_name"] = self.gripper[arm].naming_prefix + CONTROL_SITE
+
     @property
     def action_dim(self):
         """Length of this robot's action, fixed once its controller is loaded.
@@ -280,6 +294,22 @@ class HerdRobot(FixedBaseRobot):
         if getattr(self, "_herd_action_dim", None) is None:
             self._herd_action_dim = super().action_dim
         return self._herd_action_dim
+
+    def control(self, action, policy_step=False):
+        """robosuite's control, less the hand's gravity compensation on the arm's joints.
+
+        The hand's bodies are gravity-compensated (``body_gravcomp``, fading from 1 at
+        alpha = 0 to 0 at alpha = 1), and MuJoCo applies that compensation to every joint
+        above them, the arm's included. robosuite's arm controllers compensate gravity
+        themselves (``qfrc_bias``), the hand's weight included. The arm would lift the
+        hand's weight twice: an upward push that the confinement's weld hides at alpha =
+        0 and that throws the arm against the confinement box as soon as it opens.
+        """
+        super().control(action, policy_step)
+        data = self.sim.data._data
+        arm = self._ref_arm_joint_actuator_indexes
+        lo, hi = self.sim.model._model.actuator_ctrlrange[arm].T
+        data.ctrl[arm] = np.clip(data.ctrl[arm] - data.qfrc_gravcomp[self._ref_joint_vel_indexes], lo, hi)
 
     def reset(self, deterministic=False, rng=None):
         super().reset(deterministic, rng=rng)

@@ -67,8 +67,11 @@ from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.observables import Observable, sensor
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
-from herd_robosuite.models.robots import forearm_length, mount_home_pose
+from herd_robosuite.models.morph import sync_specs
+from herd_robosuite.models.robots import arm_start_qpos, forearm_length, mount_home_pose
+from herd_robosuite.models.space import load_space
 from herd_robosuite.state_trajectory import StateTrajectory
+from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
 from herd_robosuite.tasks.scenes import get_scene
 
@@ -78,6 +81,8 @@ GOAL_ANGLE_TOL = np.deg2rad(30.0)  # rad
 SUCCESS_STEPS = 30  # steps at the goal for an episode to succeed
 MAX_TABLE_TILT = np.deg2rad(1.0)  # how far from upright a demonstration's table frame may be
 HAND_PREFIX = "gripper0_right_"  # robosuite's prefix of the (first) gripper's names
+# Stock robots whose herd target's alpha = 1 robot they are: demonstration states map onto them.
+STOCK_TARGETS = {"Sawyer": "sawyer", "Jaco": "jaco"}
 
 
 def _quat_wxyz(R) -> np.ndarray:
@@ -193,7 +198,9 @@ class HerdDexYCB(ManipulationEnv):
         base_quat = np.array([float(v) for v in root.get("quat", "1 0 0 0").split()])
         target = getattr(arm, "target", "sawyer")
         mount_pos, mount_quat = mount_home_pose(forearm_length(target, 0.0))
-        T_world_mount = pose_matrix(base_pos, base_quat) @ pose_matrix(mount_pos, mount_quat)
+        self.base_to_world = pose_matrix(base_pos, base_quat)
+        T_world_mount = self.base_to_world @ pose_matrix(mount_pos, mount_quat)
+        self.mount0_to_world = T_world_mount  # where the alpha = 0 robot's mount is: the demonstration's frame
         T = T_world_mount @ np.linalg.inv(pose_matrix(self.states.mount_pos, self.states.mount_quat_wxyz))
         tilt = float(np.arccos(np.clip(T[2, 2], -1.0, 1.0)))
         if tilt > MAX_TABLE_TILT:
@@ -206,8 +213,13 @@ class HerdDexYCB(ManipulationEnv):
 
     def _load_model(self):
         super()._load_model()
-        xpos = self.robots[0].robot_model.base_xpos_offset["table"](self.table_full_size[0])
-        self.robots[0].robot_model.set_base_xpos(xpos)
+        robot = self.robots[0]
+        xpos = robot.robot_model.base_xpos_offset["table"](self.table_full_size[0])
+        robot.robot_model.set_base_xpos(xpos)
+        self.target = getattr(robot.robot_model, "target", None) or STOCK_TARGETS.get(type(robot.robot_model).__name__)
+        if self.target is not None and not self.is_herd_robot:
+            # A task setting, not the robot's: the stock arm starts where its target's alpha = 1 robot starts.
+            robot.init_qpos = arm_start_qpos(type(robot.robot_model), forearm_length(self.target, 1.0))
         self.table_to_world = self._table_frame()
         R, p = self.table_to_world[:3, :3], self.table_to_world[:3, 3]
         self.table_offset = p.copy()  # the table top centred under the table frame's origin (the AprilTag)
@@ -248,23 +260,43 @@ class HerdDexYCB(ManipulationEnv):
         joint = model.joint(self.object.joints[0])
         self._object_qpos = slice(int(joint.qposadr[0]), int(joint.qposadr[0]) + 7)
         self._object_qvel = slice(int(joint.dofadr[0]), int(joint.dofadr[0]) + 6)
+        robot = self.robots[0]
+        self._eef_body_id = self.sim.model.body_name2id(robot.robot_model.eef_name["right"])
+        self._stock_fingers = None
         if self.is_herd_robot:
             self.palm_body_id = self.sim.model.body_name2id(f"{HAND_PREFIX}palm")
             self._palm = ("body", self.palm_body_id)
             names = [f"{HAND_PREFIX}{n}" for n in QPOS_NAMES]
+            self._hand_joints = np.array([model.joint(n).id for n in names])
             self._hand_qpos = np.array([model.joint(n).qposadr[0] for n in names])
             self._hand_qvel = np.array([model.joint(n).dofadr[0] for n in names])
             self._hand_actuators = np.array([model.actuator(f"{HAND_PREFIX}A_{n}").id for n in QPOS_NAMES])
+            self._scratch = mujoco.MjData(model)  # kinematics of mapped states, apart from the simulation
+        elif self.target is not None:
+            # The alpha = 1 robot's palm, rigidly fixed to the end effector: where its observations are taken.
+            hand1, _, _ = demo_states.hand_alone(self.target, 1)
+            frozen = demo_states.clip_to_ranges(hand1, [hand1.joint(n).id for n in QPOS_NAMES], np.zeros(len(QPOS_NAMES)))
+            self._palm = ("eef", self._eef_body_id, demo_states.palm_in_mount(self.target, frozen, end=1))
+            # ... and its fingers start where the alpha = 1 robot's synchronised joints do.
+            gripper = robot.gripper["right"]
+            starts = {s["stock_joint"]: s["init"] for s in sync_specs(load_space(self.target)).values()}
+            names = [j[len(gripper.naming_prefix):] for j in gripper.joints]
+            self._stock_fingers = (np.array([model.joint(j).qposadr[0] for j in gripper.joints]),
+                                   np.array([starts[n] for n in names]))
         else:
             site = self.robots[0].gripper["right"].important_sites["grip_site"]
             self._palm = ("site", self.sim.model.site_name2id(site))
 
     # ----------------------------------------------------------------- observations
     def _palm_pose(self):
-        kind, i = self._palm
+        """The palm (herd robots), the alpha = 1 palm's pose on a stock target robot, or another robot's grip site."""
+        kind, i = self._palm[:2]
         data = self.sim.data._data
         if kind == "body":
             return data.xpos[i], data.xquat[i]
+        if kind == "eef":
+            T = pose_matrix(data.xpos[i], data.xquat[i]) @ self._palm[2]
+            return T[:3, 3], _quat_wxyz(T[:3, :3])
         return data.site_xpos[i], _quat_wxyz(data.site_xmat[i])
 
     def _setup_observables(self):
@@ -346,6 +378,8 @@ class HerdDexYCB(ManipulationEnv):
         super()._reset_internal()
         self.success_steps = 0
         qpos = self.sim.data._data.qpos
+        if self._stock_fingers is not None:
+            qpos[self._stock_fingers[0]] = self._stock_fingers[1]
         qpos[self._object_qpos] = np.concatenate([self.object_start_pos, self.object_start_quat])
         self.sim.data._data.qvel[self._object_qvel] = 0.0
 
@@ -394,26 +428,65 @@ class HerdDexYCB(ManipulationEnv):
         if not self.is_herd_robot:
             raise ValueError(f"{what} needs a herd robot (HerdSawyer/HerdJaco: the hand's joints); got {type(self.robots[0].robot_model).__name__}")
 
-    def reset_to_state(self, state: DemoState | int) -> OrderedDict:
-        """Start an episode at ``state`` (or demonstration frame ``state``): hand joints, object pose; arm at its start.
+    def _require_target(self, what: str):
+        if self.target is None:
+            raise ValueError(f"{what} needs a herd robot or a stock robot of a herd target ({sorted(STOCK_TARGETS)}); "
+                             f"got {type(self.robots[0].robot_model).__name__}")
 
-        Velocities are zero and the hand's servo targets are the hand joints, so the hand holds the pose.
-        Returns the observations, as ``reset()``.
+    def map_state(self, state: DemoState | int) -> tuple[np.ndarray, np.ndarray | None]:
+        """The arm's joints and the hand's 30 joints that put this robot in ``state`` (``tasks.demo_states``).
+
+        The palm takes the pose the state gives the alpha = 0 hand, the hand's joints are
+        the state's clipped into this robot's ranges, and the arm (inverse kinematics from
+        its start pose) takes up the rest. On a stock robot the hand joints are None and
+        the palm is the alpha = 1 robot's.
         """
-        self._require_hand("reset_to_state")
+        self._require_target("map_state")
         if not isinstance(state, DemoState):
             state = self.demo_state(int(state))
         hand = np.asarray(state.hand_qpos, dtype=float)
         if hand.shape != (len(QPOS_NAMES),):
             raise ValueError(f"hand_qpos must have {len(QPOS_NAMES)} values ({QPOS_NAMES}), got shape {hand.shape}")
-        self.reset()
+        palm_to_world = self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
+        robot = self.robots[0]
+        if self.is_herd_robot:
+            model = self.sim.model._model
+            joints = demo_states.clip_to_ranges(model, self._hand_joints, hand)
+            palm_to_mount = demo_states.relative_pose(model, self._scratch, self._hand_qpos, joints,
+                                                      self._eef_body_id, self.palm_body_id)
+            stock_cls = robot.robot_model.stock
+        else:
+            joints, palm_to_mount, stock_cls = None, self._palm[2], type(robot.robot_model)
+        mount_to_base = np.linalg.inv(self.base_to_world) @ palm_to_world @ np.linalg.inv(palm_to_mount)
+        arm = demo_states.arm_qpos_for_mount(stock_cls, np.asarray(robot.init_qpos, dtype=float), mount_to_base)
+        return arm, joints
+
+    def reset_to_state(self, state: DemoState | int) -> OrderedDict:
+        """Start an episode at ``state`` (or demonstration frame ``state``): palm and fingers where it has them, the object.
+
+        The robot is put there by :meth:`map_state` (on any alpha, and on a stock robot of
+        a herd target); the confinement is anchored at the arm's new end-effector pose.
+        Velocities are zero and the hand's servo targets are its joints, so the hand holds
+        the pose. Returns the observations, as ``reset()``.
+        """
+        if not isinstance(state, DemoState):
+            state = self.demo_state(int(state))
+        arm, hand = self.map_state(state)
+        robot = self.robots[0]
+        start = robot.init_qpos
+        robot.init_qpos = arm  # the reset puts the arm there, loads its controller there and anchors the confinement
+        try:
+            self.reset()
+        finally:
+            robot.init_qpos = start
         model, data = self.sim.model._model, self.sim.data._data
-        data.qpos[self._hand_qpos] = hand
-        data.qvel[self._hand_qvel] = 0.0
+        if hand is not None:
+            data.qpos[self._hand_qpos] = hand
+            data.qvel[self._hand_qvel] = 0.0
+            lo, hi = model.actuator_ctrlrange[self._hand_actuators].T
+            data.ctrl[self._hand_actuators] = np.clip(hand, lo, hi)
         data.qpos[self._object_qpos] = np.concatenate([state.object_pos, state.object_quat_wxyz])
         data.qvel[self._object_qvel] = 0.0
-        lo, hi = model.actuator_ctrlrange[self._hand_actuators].T
-        data.ctrl[self._hand_actuators] = np.clip(hand, lo, hi)
         self.sim.forward()
         return self._get_observations(force_update=True)
 
