@@ -80,11 +80,13 @@ def exploration_log_std(factory: HandTaskFactory, stds: dict | None = None) -> n
 def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", target: str = "sawyer",
                  iterations: int = 300, episodes: int = 12, seed: int = 0, step_size: float = 1e-4,
                  init_log_std: float | None = None, servo_targets: str = "incremental",
-                 stop_success: float | None = None, workers: int | None = None, backend: str = "process",
-                 resume: bool = False, progress: bool = True) -> dict:
+                 stop_success: float | None = None, initial_policy: str | None = None, workers: int | None = None,
+                 backend: str = "process", resume: bool = False, progress: bool = True) -> dict:
     """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`).
 
     ``init_log_std`` None explores with :data:`EXPLORATION_STD`; a number sets every dimension.
+    ``initial_policy`` fine-tunes a saved policy (e.g. an expert after a change of the
+    robot's physics) instead of starting afresh; its own log-std is kept.
     """
     from herd_robosuite.learning.train import TrainConfig, describe_result, train
 
@@ -97,7 +99,8 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
                          episodes_per_iteration=episodes, seed=seed, step_size=step_size, init_log_std=log_std,
                          min_log_std=MIN_LOG_STD, demonstration=list(range(n_frames)),
                          curriculum=curriculum_settings(curriculum, n_frames), stop_success=stop_success,
-                         n_workers=workers, backend=backend, resume=resume, progress=progress)
+                         initial_policy=initial_policy, n_workers=workers, backend=backend, resume=resume,
+                         progress=progress)
     result = train(config)
     out = describe_result(result)
     out.update(scene=scene, target=target, curriculum=curriculum, seed=seed, servo_targets=servo_targets)
@@ -108,9 +111,12 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
              episodes: int = 50, seed: int = 12345, deterministic: bool = True, workers: int | None = None) -> dict:
     """Success of ``policy`` (default: the scene's shipped expert) over ``episodes`` episodes.
 
-    Herd robots start at the demonstration's initial state (frame 0); stock
-    robots, which have no hand joints to set, from the environment's reset
-    (the object at the same start pose).
+    Episodes start at the demonstration's initial state (frame 0), mapped onto the
+    robot (``HerdDexYCB.map_state``): herd robots at any alpha, and the stock
+    ``Sawyer``/``Jaco``, which start where their target's alpha = 1 robot does. A policy
+    of the evolving robot (its action is the hand's, 37 values) runs on those stock
+    robots through :class:`~herd_robosuite.learning.stock_adapter.StockRobotAdapter`;
+    other stock robots start from the environment's reset.
     """
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.policies import load_policy
@@ -125,12 +131,58 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     # The policy's observation says which hand action it was trained with.
     layout = [name for name, _ in loaded.observation_layout]
     servo = "incremental" if SERVO_TARGETS_KEY in layout else "absolute"
-    factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo)
-    start = 0 if robot in (HAND, "herd") else None
+    from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HERD
+
+    herd_policy = SERVO_TARGETS_KEY in layout
+    interface = "herd" if robot in ADAPTED_ROBOTS and herd_policy else "stock"
+    if interface == "herd" and robot.lower() != target:
+        raise ValueError(f"a policy of the {target!r} target's robot runs on its own stock robot "
+                         f"({target.capitalize()}), not on {robot!r}; pass --target {robot.lower()}")
+    factory = HandTaskFactory(scene=scene, robot=robot, target=target,
+                              alpha=alpha, servo_targets=None if interface == "herd" else servo, interface=interface)
+    start = 0 if robot in (HAND, HERD) + ADAPTED_ROBOTS else None
     result = evaluate_policy(loaded, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
                              start_state=start, n_workers=workers)
     result.update(policy=str(policy), scene=scene, robot=robot, target=target)
     return result
+
+
+def neutralise_expert(scene: str, target: str = "sawyer", *, command: str, episodes: int = 50,
+                      workers: int | None = None) -> dict:
+    """Zero the shipped expert's weights for the hand's idle parts, re-evaluate it, and re-ship it.
+
+    Experts trained before training held the idle parts (``TrainConfig.hold_idle``) carry
+    drifted weights for the arm's and the grip's actions and for the arm's and the
+    synchronised joints' readings; on the hand they do nothing, so the expert is
+    re-evaluated on the hand to show that it still succeeds. ``expert.json`` keeps the
+    previous evaluation under ``revisions``. Returns the new evaluation.
+    """
+    from herd_robosuite.learning.policies import load_policy, save_policy
+
+    path = shipped_expert(scene, target)
+    if path is None:
+        raise FileNotFoundError(f"scene {scene!r} has no shipped expert for target {target!r}")
+    env = HandTaskFactory(scene=scene, robot=HAND, target=target)()
+    try:
+        idle = env.idle_parts()
+    finally:
+        env.close()
+    policy = load_policy(path)
+    if idle.is_neutral(policy):
+        return json.loads((path.parent / "expert.json").read_text())["evaluation"]
+    idle.neutralise(policy)
+    save_policy(policy, path, extra=getattr(policy, "saved_extra", {}))
+    evaluation = evaluate(scene, str(path), target=target, episodes=episodes, workers=workers)
+    meta_path = path.parent / "expert.json"
+    meta = json.loads(meta_path.read_text())
+    meta.setdefault("revisions", []).append({
+        "event": "neutralised the weights of the hand's idle parts (herd_robosuite.learning.idle)",
+        "command": command, "idle": idle.to_dict(), "evaluation_before": meta.get("evaluation")})
+    meta["evaluation"] = evaluation
+    tmp = meta_path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(meta, indent=2) + "\n")
+    tmp.replace(meta_path)
+    return evaluation
 
 
 def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summary: dict) -> Path:

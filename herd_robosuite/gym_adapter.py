@@ -109,6 +109,28 @@ class RobosuiteGymEnv(gym.Env):
             start += self._sizes[key]
         return out
 
+    def observable_slices(self) -> dict[str, slice]:
+        """Where each of robosuite's observables sits in the flat observation, modalities opened up.
+
+        A key such as ``robot0_proprio-state`` is robosuite's concatenation of its
+        modality's active observables in their registration order
+        (``robot0_joint_pos``, ``robot0_joint_vel``, ...); each gets its own slice.
+        """
+        observation = self.env._get_observations(force_update=True)
+        out, start = {}, 0
+        for key in self.keys:
+            modality = key[: -len("-state")] if key.endswith("-state") else None
+            names = [name for name, observable in self.env._observables.items()
+                     if modality is not None and observable.modality == modality
+                     and observable.is_enabled() and observable.is_active()]
+            for name in names or [key]:
+                size = int(np.asarray(observation[name]).size)
+                out[name] = slice(start, start + size)
+                start += size
+            if start != self.observation_slices()[key].stop:
+                raise ValueError(f"observable {key!r} is not the concatenation of its modality's observables {names}")
+        return out
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if seed is not None:

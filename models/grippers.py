@@ -71,6 +71,25 @@ class HerdHandGripper(GripperModel):
         return self._ranges
 
     @property
+    def neutral_grip(self) -> float:
+        """The grip command that holds every synchronised joint at its frozen value, whatever alpha.
+
+        A synchronised joint's range and its servo's control range both open from
+        ``[frozen, frozen]`` with the same progress, and robosuite's gripper controller
+        maps the command linearly onto the control range. So the command whose target
+        is ``frozen`` on the stock range is ``frozen`` on every intermediate range too:
+        the grip command that does nothing while the joints are frozen, and keeps doing
+        nothing as they open.
+        """
+        commands = []
+        for sync in self._actuated_syncs:
+            lo, hi = sync["ctrlrange"]
+            commands.append(sync["command_sign"] * (2.0 * (sync["frozen"] - lo) / (hi - lo) - 1.0))
+        if np.ptp(commands) > 1e-9:
+            raise ValueError(f"{self.target}: the synchronised servos have no common neutral command ({commands})")
+        return float(commands[0])
+
+    @property
     def action_names(self) -> list[str]:
         return [f"elbow_{j}" for j in adroit.ELBOW_JOINTS] + [f"hand_{j}" for j in adroit.HAND_JOINTS] + ["grip"]
 

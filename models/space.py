@@ -115,6 +115,20 @@ class ParameterSpace:
             out[group].append(i)
         return {name: idx for name, idx in out.items() if idx}
 
+    def idle(self, alpha) -> dict[str, bool]:
+        """Which parts of the robot at ``alpha`` move nothing.
+
+        ``arm``: the arm is welded in its confinement while the elbow parameter is 0;
+        ``grip``: the synchronised joints are frozen while every parameter that opens
+        them (their own ranges, or finger ranges they grow with) is 0.
+        """
+        alpha = self.validate(alpha)
+        sync = self.sync_joints
+        opens = [i for i, p in enumerate(self.parameters)
+                 if p.kind == "joint_range" and (set(p.spec["joints"]) <= sync or p.spec.get("grows"))]
+        elbow = [i for i, p in enumerate(self.parameters) if p.kind == "elbow"]
+        return {"arm": bool(np.all(alpha[elbow] == 0.0)), "grip": bool(np.all(alpha[opens] == 0.0))}
+
     def parse_alpha(self, text: str) -> np.ndarray:
         """Alpha from a command line: ``V`` (every parameter), ``V1,...,VD``, or ``NAME=V,...``.
 

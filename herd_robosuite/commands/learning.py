@@ -62,7 +62,8 @@ def _train_expert(args: argparse.Namespace) -> int:
     summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target,
                            iterations=args.iterations, episodes=args.episodes, seed=args.seed,
                            step_size=args.step_size, init_log_std=args.init_log_std,
-                           servo_targets=args.servo_targets, stop_success=args.stop_success, workers=args.workers,
+                           servo_targets=args.servo_targets, stop_success=args.stop_success,
+                           initial_policy=args.initial_policy, workers=args.workers,
                            backend=args.backend, resume=args.resume, progress=not args.json)
     if args.evaluate or args.ship:
         summary["evaluation"] = evaluate(args.scene, summary["policy"], target=args.target,
@@ -108,6 +109,8 @@ def register(subparsers) -> None:
                     help="the hand's action: moves of its servo targets (default) or the targets themselves")
     tr.add_argument("--stop-success", type=float, default=None, metavar="Q",
                     help="stop once an iteration from the demo's initial state reaches success Q")
+    tr.add_argument("--initial-policy", metavar="POLICY",
+                    help="fine-tune this saved policy (.safetensors) instead of starting from a fresh one")
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--workers", type=int, default=None, help="rollout worker processes (default: the cores)")
     tr.add_argument("--backend", default="process", choices=("process", "ray"))

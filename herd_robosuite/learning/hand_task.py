@@ -35,10 +35,13 @@ import numpy as np
 from gymnasium import spaces
 
 from herd_robosuite.gym_adapter import RobosuiteGymEnv
+from herd_robosuite.learning.idle import IdleParts
 
 HAND = "hand"
 HERD = "herd"
 STOCK_ROBOTS = ("Sawyer", "Jaco", "Panda")
+ADAPTED_ROBOTS = ("Sawyer", "Jaco")  # the stock robots the evolution ends at (interface="herd")
+INTERFACES = ("stock", "herd")
 SERVO_MODES = ("absolute", "incremental")
 SERVO_RATE = 0.2  # normalised target change per unit of action and control step (a full sweep in 10 steps)
 SERVO_TARGETS_KEY = "hand_servo_targets"
@@ -46,6 +49,8 @@ SERVO_TARGETS_KEY = "hand_servo_targets"
 # controller, the six elbow joints, the two wrist joints, the 22 finger joints,
 # the grip command of the synchronised fingers.
 HAND_GROUPS = (("elbow", 6), ("wrist", 2), ("fingers", 22))
+# robosuite's readings of the arm itself (robot prefix added), idle while the arm is confined.
+ARM_OBSERVABLES = ("joint_pos", "joint_pos_cos", "joint_pos_sin", "joint_vel", "joint_acc", "eef_quat")
 
 
 class HandTaskEnv(RobosuiteGymEnv):
@@ -95,6 +100,36 @@ class HandTaskEnv(RobosuiteGymEnv):
             start += size
         groups["grip"] = slice(start, self.env.action_dim)
         return groups
+
+    def idle_parts(self) -> IdleParts:
+        """What this robot's actions cannot move and its observations never show changing.
+
+        On herd robots (:meth:`ParameterSpace.idle`): while the arm is confined, the arm's
+        action (neutral 0: hold the pose) and the arm's own readings (joint positions,
+        velocities, accelerations, the end effector's orientation); while the
+        synchronised joints are frozen, the grip command (neutral: ``neutral_grip``) and
+        those joints' positions and velocities. Nothing on a stock robot.
+        """
+        if not self.env.is_herd_robot:
+            return IdleParts()
+        robot = self.env.robots[0]
+        idle = robot.robot_model.space.idle(robot.robot_model.alpha)
+        groups, slices = self.action_groups(), self.observable_slices()
+        actions, observations = [], []
+        prefix = robot.robot_model.naming_prefix
+        if idle["arm"]:
+            actions += [(i, 0.0) for i in range(groups["arm"].start, groups["arm"].stop)]
+            for name in ARM_OBSERVABLES:
+                where = slices.get(prefix + name)
+                observations += [] if where is None else list(range(where.start, where.stop))
+        if idle["grip"]:
+            gripper = robot.gripper["right"]
+            actions += [(i, gripper.neutral_grip) for i in range(groups["grip"].start, groups["grip"].stop)]
+            sync = robot.robot_model.space.sync_joints
+            offsets = [k for k, joint in enumerate(gripper.joints) if joint[len(gripper.naming_prefix):] in sync]
+            for name in ("gripper_qpos", "gripper_qvel"):
+                observations += [slices[prefix + name].start + k for k in offsets]
+        return IdleParts(tuple(actions), tuple(observations))
 
     def _observe(self, observation: np.ndarray) -> np.ndarray:
         return np.concatenate([observation, self._targets]) if self._incremental else observation
@@ -147,6 +182,9 @@ class HandTaskFactory:
         stock robots (which have no hand servos).
     :param servo_rate: normalised target change per unit of incremental action and step.
     :param end_on_success: end episodes once they succeed.
+    :param interface: on ``"Sawyer"``/``"Jaco"``, ``"herd"`` presents the stock robot with the
+        alpha = 1 robot's observation and action (:class:`StockRobotAdapter`), so that a
+        policy of the evolving robot runs on it; ``"stock"`` (the default) is robosuite's own.
     """
 
     scene: str | None = None
@@ -157,6 +195,7 @@ class HandTaskFactory:
     servo_targets: str | None = None
     servo_rate: float = SERVO_RATE
     end_on_success: bool = True
+    interface: str = "stock"
 
     def __post_init__(self):
         if self.robot not in (HAND, HERD) + STOCK_ROBOTS:
@@ -165,8 +204,14 @@ class HandTaskFactory:
             raise ValueError(f"alpha is only used with robot={HERD!r}; got robot={self.robot!r}, alpha={self.alpha}")
         if self.servo_targets is not None and self.servo_targets not in SERVO_MODES:
             raise ValueError(f"unknown servo_targets {self.servo_targets!r}; expected one of {SERVO_MODES}")
-        if self.servo_targets == "incremental" and self.robot in STOCK_ROBOTS:
-            raise ValueError(f"incremental servo targets drive the hand's servos; stock robot {self.robot!r} has none")
+        if self.interface not in INTERFACES:
+            raise ValueError(f"unknown interface {self.interface!r}; expected one of {INTERFACES}")
+        if self.interface == "herd" and self.robot not in ADAPTED_ROBOTS:
+            raise ValueError(f"the alpha = 1 robot's interface exists for the stock robots {ADAPTED_ROBOTS}, "
+                             f"not for robot {self.robot!r}")
+        if self.servo_targets == "incremental" and self.robot in STOCK_ROBOTS and self.interface != "herd":
+            raise ValueError(f"incremental servo targets drive the hand's servos; stock robot {self.robot!r} has none "
+                             f"(interface='herd' presents it with the alpha = 1 robot's)")
 
     @property
     def servo_mode(self) -> str:
@@ -189,9 +234,15 @@ class HandTaskFactory:
             return make_env("HerdDexYCB", self.target, alpha, **options)
         if self.robot in ("Sawyer", "Jaco"):
             options["controller_configs"] = controller_config(self.robot.lower())
+        # No initialisation noise: the stock arm starts exactly where its target's alpha = 1 robot does.
         return robosuite.make("HerdDexYCB", robots=self.robot, has_renderer=False, has_offscreen_renderer=False,
-                              use_camera_obs=False, hard_reset=False, **options)
+                              use_camera_obs=False, hard_reset=False, initialization_noise=None, **options)
 
     def __call__(self) -> HandTaskEnv:
+        if self.interface == "herd":
+            from herd_robosuite.learning.stock_adapter import StockRobotAdapter
+
+            return StockRobotAdapter(self.make_robosuite_env(), servo_rate=self.servo_rate,
+                                     end_on_success=self.end_on_success)
         return HandTaskEnv(self.make_robosuite_env(), obs_dtype=np.float64, servo_targets=self.servo_mode,
                            servo_rate=self.servo_rate, end_on_success=self.end_on_success)

@@ -17,6 +17,12 @@ One update from a batch of episodes:
    saturated tanh units), the step is halved until it does not;
 5. log-std clamped, then the baseline refitted on the lambda-returns (after the
    policy step, as mjrl).
+
+With a ``parameter_mask`` (0 for parameters to hold, e.g. the weights of a
+robot's idle actions and observations, :mod:`idle`) the step is the natural
+gradient within the free parameters: the gradient and every Fisher-vector
+product are restricted to them, so CG solves F_ff x = g_f and the held
+parameters never move.
 """
 from __future__ import annotations
 
@@ -77,6 +83,7 @@ class NPG:
     :param max_kl_factor: the step is halved (at most 10 times) while the measured
         mean KL exceeds ``max_kl_factor * step_size`` (4x the KL the step aims
         at); None takes every step unchecked, as mjrl.
+    :param parameter_mask: None, or 1/0 per flat parameter of ``policy``: 0 holds it fixed.
     """
 
     def __init__(
@@ -90,6 +97,7 @@ class NPG:
         cg_damping: float = 1e-4,
         fvp_fraction: float = 1.0,
         max_kl_factor: float | None = 2.0,
+        parameter_mask: torch.Tensor | None = None,
     ):
         if step_size <= 0:
             raise ValueError(f"step_size must be positive, got {step_size}")
@@ -99,6 +107,13 @@ class NPG:
         self.step_size, self.gamma, self.gae_lambda = float(step_size), float(gamma), float(gae_lambda)
         self.cg_iterations, self.cg_damping, self.fvp_fraction = int(cg_iterations), float(cg_damping), fvp_fraction
         self.max_kl_factor = max_kl_factor
+        self.parameter_mask = None
+        if parameter_mask is not None:
+            mask = torch.as_tensor(parameter_mask, dtype=torch.float64)
+            if mask.shape != policy.flat_parameters().shape:
+                raise ValueError(f"parameter_mask has shape {tuple(mask.shape)}, the policy has "
+                                 f"{policy.flat_parameters().numel()} parameters")
+            self.parameter_mask = mask
 
     def build_batch(self, episodes: Sequence) -> Batch:
         """GAE per episode with the baseline's current predictions (before its refit)."""
@@ -136,6 +151,9 @@ class NPG:
         logp = policy.log_prob(obs, actions)
         surrogate = (torch.exp(logp - old_logp) * adv_t).mean()
         grad = torch.cat([g.reshape(-1) for g in torch.autograd.grad(surrogate, params)]).detach()
+        mask = self.parameter_mask
+        if mask is not None:
+            grad = grad * mask
 
         if self.fvp_fraction < 1.0:
             rng = fvp_rng if fvp_rng is not None else np.random.default_rng(0)
@@ -146,7 +164,8 @@ class NPG:
             fvp_obs, fvp_mean = obs, old_mean
 
         def fvp(v: torch.Tensor) -> torch.Tensor:
-            return fisher_vector_product(policy, fvp_obs, fvp_mean, old_log_std, v, self.cg_damping)
+            product = fisher_vector_product(policy, fvp_obs, fvp_mean, old_log_std, v, self.cg_damping)
+            return product if mask is None else product * mask
 
         direction = conjugate_gradient(fvp, grad, iterations=self.cg_iterations)
         g_dot_x = float(torch.dot(grad, direction))

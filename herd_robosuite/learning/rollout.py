@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from herd_robosuite.learning.actor import NumpyGaussianActor
+from herd_robosuite.learning.idle import IdleParts
 
 
 @dataclass
@@ -82,6 +83,7 @@ class EnvDescription:
     observation_layout: list | None
     action_layout: list | None
     max_episode_steps: int | None
+    idle_parts: IdleParts | None = None  # what the env's robot cannot move or observe change (``env.idle_parts()``)
 
 
 def _is_numeric(value: Any) -> bool:
@@ -134,6 +136,7 @@ class EpisodeRunner:
             observation_layout=_maybe_layout(getattr(self.env, "observation_layout", None)),
             action_layout=_maybe_layout(getattr(self.env, "action_layout", None)),
             max_episode_steps=getattr(spec, "max_episode_steps", None) if spec is not None else None,
+            idle_parts=self.env.idle_parts() if callable(getattr(self.env, "idle_parts", None)) else None,
         )
 
     def set_actor(self, params: dict | None) -> None:

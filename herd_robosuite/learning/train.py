@@ -66,6 +66,9 @@ class TrainConfig:
         state (or from plain resets without curriculum) reaches this success rate;
         resumed with the same target, a run that stopped so trains nothing more.
     :param initial_policy: a saved policy to start from (fine-tuning) instead of a fresh one.
+    :param hold_idle: where the env reports idle parts (``env.idle_parts()``: actions that
+        move nothing, observations that never change), neutralise the policy's weights for
+        them and hold those weights fixed (:mod:`herd_robosuite.learning.idle`).
     :param resume: continue from ``run_dir``'s checkpoint; without it an existing
         checkpoint there is an error (never silently overwritten).
     """
@@ -97,6 +100,7 @@ class TrainConfig:
     curriculum: dict | None = None
     stop_success: float | None = None
     initial_policy: str | None = None
+    hold_idle: bool = True
     resume: bool = False
     tensorboard: bool = True
     progress: bool = True
@@ -177,8 +181,14 @@ class Trainer:
             desc.obs_dim, hidden_sizes=cfg.baseline_hidden, time_features=cfg.time_features,
             time_scale=float(cfg.horizon), learning_rate=cfg.baseline_learning_rate, epochs=cfg.baseline_epochs,
             batch_size=cfg.baseline_batch_size, seed=cfg.seed + 1)
+        self.idle = desc.idle_parts if cfg.hold_idle and desc.idle_parts else None
+        mask = None
+        if self.idle is not None:
+            self.idle.neutralise(self.policy)
+            mask = self.idle.parameter_mask(self.policy)
         self.npg = NPG(self.policy, self.baseline, step_size=cfg.step_size, gamma=cfg.gamma,
-                       gae_lambda=cfg.gae_lambda, cg_iterations=cfg.cg_iterations, cg_damping=cfg.cg_damping)
+                       gae_lambda=cfg.gae_lambda, cg_iterations=cfg.cg_iterations, cg_damping=cfg.cg_damping,
+                       parameter_mask=mask)
         if cfg.curriculum is not None:
             self.curriculum = ReverseCurriculum(n_states=len(cfg.demonstration), seed=cfg.seed, **cfg.curriculum)
 
@@ -215,6 +225,8 @@ class Trainer:
             self.policy = GaussianMLPPolicy.from_config(meta["policy_config"])
             self.npg.policy = self.policy
         self.policy.load_state_dict({k[7:]: v for k, v in tensors.items() if k.startswith("policy.")})
+        if self.idle is not None:  # a no-op for runs that held them; neutral from now on for older ones
+            self.idle.neutralise(self.policy)
         self.baseline.load_state_dict({k[9:]: v for k, v in tensors.items() if k.startswith("baseline.")})
         self.baseline.load_optimizer_tensors(
             {k[14:]: v for k, v in tensors.items() if k.startswith("baseline_adam.")}, meta["baseline_adam"])

@@ -1,0 +1,185 @@
+"""Continuity along alpha: demonstration states on every robot, a free arm that holds still, idle parts held neutral."""
+import numpy as np
+import pytest
+import torch
+
+from herd_robosuite.evolution import make_env, set_alpha
+from herd_robosuite.learning.hand_task import HandTaskFactory
+from herd_robosuite.learning.idle import IdleParts
+from herd_robosuite.learning.npg import NPG
+from herd_robosuite.learning.baseline import ValueBaseline
+from herd_robosuite.learning.policies import GaussianMLPPolicy
+from herd_robosuite.models.space import load_space
+from herd_robosuite.tasks.dexycb_env import quat_angle
+
+SCENE = "008_pudding_box_synthetic"
+ALPHAS = (0.0, 0.01, 0.05, 0.2, 0.5, 0.8, 1.0)
+
+
+@pytest.fixture(scope="module", params=["sawyer", "jaco"])
+def task_env(request):
+    env = make_env("HerdDexYCB", request.param, 0.0, scene=SCENE)
+    yield env
+    env.close()
+
+
+def _palm(env):
+    pos, quat = env._palm_pose()
+    return pos.copy(), quat.copy()
+
+
+@pytest.mark.parametrize("frame", [0, 40])
+def test_a_demonstration_state_keeps_the_palm_pose_and_the_ranges_on_every_robot(task_env, frame):
+    """From the hand (alpha 0) to the gripper (alpha 1): the palm within 1 mm and 1 degree, every joint in range."""
+    env = task_env
+    set_alpha(env, 0.0)
+    env.reset_to_state(frame)
+    palm_pos, palm_quat = _palm(env)
+    demo = env.demo_state(frame).hand_qpos
+    model, data = env.sim.model._model, env.sim.data._data
+    for alpha in ALPHAS:
+        set_alpha(env, alpha)
+        env.reset_to_state(frame)
+        pos, quat = _palm(env)
+        assert np.linalg.norm(pos - palm_pos) < 1e-3, alpha
+        assert np.rad2deg(quat_angle(quat, palm_quat)) < 1.0, alpha
+        lo, hi = model.jnt_range[env._hand_joints].T
+        hand = data.qpos[env._hand_qpos]
+        assert np.all(hand >= lo - 1e-12) and np.all(hand <= hi + 1e-12), alpha
+        inside = (demo >= lo) & (demo <= hi)
+        np.testing.assert_array_equal(hand[inside], demo[inside])  # the demonstration's value where the range allows
+        np.testing.assert_array_equal(hand[~inside], np.clip(demo, lo, hi)[~inside])  # else its nearest limit
+    set_alpha(env, 0.0)
+
+
+def test_on_the_hand_the_arm_starts_where_it_always_did(task_env):
+    set_alpha(task_env, 0.0)
+    task_env.reset_to_state(0)
+    robot = task_env.robots[0]
+    np.testing.assert_allclose(task_env.sim.data.qpos[robot._ref_joint_pos_indexes], robot.init_qpos, atol=1e-9)
+
+
+def test_the_arm_controller_tracks_the_control_site_which_is_the_grip_site_at_alpha_1(task_env):
+    env = task_env
+    set_alpha(env, 1.0)
+    env.reset_to_state(0)
+    model, data = env.sim.model, env.sim.data
+    controller = env.robots[0].part_controllers["right"]
+    assert controller.ref_name.endswith("control_site")
+    control, grip = model.site_name2id(controller.ref_name), model.site_name2id("gripper0_right_grip_site")
+    # equal up to the frozen joints' width (1e-6 m or rad) in which the reset leaves the hand
+    np.testing.assert_allclose(data.site_xpos[control], data.site_xpos[grip], atol=1e-5)
+    np.testing.assert_allclose(data.site_xmat[control], data.site_xmat[grip], atol=1e-5)
+    set_alpha(env, 0.0)
+
+
+def test_a_freed_arm_holds_still_under_the_neutral_action(task_env):
+    """Elbow at 0.05: the confinement box is open (7.5 cm); the hand's weight must not push the arm through it."""
+    env = task_env
+    if env.herd_target == "jaco":
+        pytest.xfail("known: the Jaco arm, welded, already vibrates in its null space on the hand (arm joint speeds "
+                     "~1.5 rad/s) and drifts ~11 cm once the confinement opens")
+    space = load_space(env.herd_target)
+    set_alpha(env, space.parse_alpha("elbow=0.05"))
+    env.reset_to_state(0)
+    eef = env._eef_body_id
+    start = env.sim.data.xpos[eef].copy()
+    action = env.hand_action(env.sim.data.ctrl[env._hand_actuators])
+    action[-1] = env.robots[0].gripper["right"].neutral_grip
+    for _ in range(20):
+        env.step(action)
+    assert np.linalg.norm(env.sim.data.xpos[eef] - start) < 5e-3
+    set_alpha(env, 0.0)
+
+
+def test_the_neutral_grip_holds_the_synchronised_joints_as_they_open(task_env):
+    env = task_env
+    space = load_space(env.herd_target)
+    group = "synchronised_joints" if "synchronised_joints" in space.parameter_groups() else "finger_joint_ranges"
+    set_alpha(env, space.parse_alpha(f"{group}=0.5"))
+    env.reset_to_state(0)
+    gripper = env.robots[0].gripper["right"]
+    sync = [j for j in gripper.joints if j[len(gripper.naming_prefix):] in space.sync_joints]
+    adr = [env.sim.model._model.joint(j).qposadr[0] for j in sync]
+    frozen = {s["name"]: s["frozen"] for f in space.fingers.values() for s in f["sync"]}
+    actuated = {s["name"] for f in space.fingers.values() for s in f["sync"] if "ctrlrange" in s}
+    action = env.hand_action(env.sim.data.ctrl[env._hand_actuators])
+    action[-1] = gripper.neutral_grip
+    env.sim.data._data.qpos[adr] = [frozen[j[len(gripper.naming_prefix):]] for j in sync]
+    for _ in range(10):
+        env.step(action)
+    for joint, a in zip(sync, adr):
+        name = joint[len(gripper.naming_prefix):]
+        if name in actuated:
+            assert abs(env.sim.data.qpos[a] - frozen[name]) < 0.02 * (np.ptp(env.sim.model.jnt_range[env.sim.model.joint_name2id(joint)]) + 1e-9), name
+    set_alpha(env, 0.0)
+
+
+def test_idle_parts_of_the_hand_and_of_a_freed_robot():
+    hand = HandTaskFactory(scene=SCENE, robot="hand")()
+    try:
+        idle = hand.idle_parts()
+        groups = hand.action_groups()
+        assert idle.action_indices == list(range(groups["arm"].start, groups["arm"].stop)) + [groups["grip"].start]
+        slices = hand.observable_slices()
+        for name in ("robot0_joint_pos", "robot0_joint_vel", "robot0_eef_quat"):
+            assert set(range(slices[name].start, slices[name].stop)) <= set(idle.observations)
+        assert not set(range(slices["object_pos"].start, slices["object_pos"].stop)) & set(idle.observations)
+    finally:
+        hand.close()
+    freed = HandTaskFactory(scene=SCENE, robot="herd", alpha=0.05)()
+    try:
+        assert not freed.idle_parts()
+    finally:
+        freed.close()
+
+
+def _policy(seed=0):
+    return GaussianMLPPolicy(6, 3, hidden_sizes=(8,), init_log_std=-0.5, seed=seed)
+
+
+def test_neutralise_zeroes_idle_rows_and_columns_and_the_mask_holds_them_in_npg():
+    idle = IdleParts(actions=((0, 0.0), (2, -0.3)), observations=(1, 4))
+    policy = _policy()
+    idle.neutralise(policy)
+    assert idle.is_neutral(policy)
+    obs = torch.randn(5, 6, dtype=torch.float64)
+    mean = policy(obs).detach()
+    np.testing.assert_allclose(mean[:, 0], 0.0)
+    np.testing.assert_allclose(mean[:, 2], -0.3)
+    moved = obs.clone()
+    moved[:, [1, 4]] += 100.0  # an idle observation changing changes nothing
+    np.testing.assert_allclose(policy(moved).detach(), mean)
+
+    class Ep:  # a batch of random episodes whose return depends on the idle actions
+        def __init__(self, rng):
+            self.obs = rng.standard_normal((20, 6))
+            self.actions = rng.standard_normal((20, 3))
+            self.rewards = self.actions[:, 0] + self.actions[:, 2] + self.actions[:, 1]
+            self.start_timestep, self.terminated, self.final_obs = 0, True, self.obs[-1]
+
+    rng = np.random.default_rng(0)
+    before = policy.flat_parameters()
+    mask = idle.parameter_mask(policy)
+    npg = NPG(policy, ValueBaseline(6, hidden_sizes=(8,), seed=0), step_size=0.05, parameter_mask=mask)
+    npg.update([Ep(rng) for _ in range(4)])
+    after = policy.flat_parameters()
+    assert torch.all(after[mask == 0] == before[mask == 0])
+    assert torch.any(after[mask == 1] != before[mask == 1])  # the free parameters did learn
+    assert idle.is_neutral(policy)
+
+
+def test_idle_actions_stay_neutral_through_expert_training(tmp_path):
+    """A few iterations of the expert's training on the hand: the arm's and the grip's outputs stay neutral."""
+    from herd_robosuite.expert import train_expert
+    from herd_robosuite.learning.policies import load_policy
+
+    summary = train_expert(SCENE, str(tmp_path / "run"), iterations=2, episodes=2, step_size=0.1, workers=1,
+                           progress=False)
+    policy = load_policy(summary["policy"])
+    env = HandTaskFactory(scene=SCENE, robot="hand")()
+    try:
+        idle = env.idle_parts()
+    finally:
+        env.close()
+    assert idle and idle.is_neutral(policy)
