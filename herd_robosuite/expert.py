@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.learning.hand_task import HAND, SERVO_TARGETS_KEY, HandTaskFactory
+from herd_robosuite.learning.hand_task import HAND, HERD, SERVO_TARGETS_KEY, HandTaskFactory
+from herd_robosuite.models.space import load_space
 from herd_robosuite.tasks.scenes import DEMO_ROOT
 
 EXPERT_ROOT = DEMO_ROOT.parent / "experts"
@@ -80,9 +81,13 @@ def exploration_log_std(factory: HandTaskFactory, stds: dict | None = None) -> n
 def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", target: str = "sawyer",
                  iterations: int = 300, episodes: int = 12, seed: int = 0, step_size: float = 1e-4,
                  init_log_std: float | None = None, servo_targets: str = "incremental",
-                 stop_success: float | None = None, initial_policy: str | None = None, workers: int | None = None,
-                 backend: str = "process", resume: bool = False, progress: bool = True) -> dict:
+                 stop_success: float | None = None, initial_policy: str | None = None, alpha=None,
+                 workers: int | None = None, backend: str = "process", resume: bool = False,
+                 progress: bool = True) -> dict:
     """Train on the hand of ``target`` in ``scene``; returns the run's summary (see :func:`describe_result`).
+
+    With ``alpha`` (a number or D values) the same training runs on the evolving robot
+    at that alpha instead of the hand (e.g. alpha = 1, the stock gripper on its arm).
 
     ``init_log_std`` None explores with :data:`EXPLORATION_STD`; a number sets every dimension.
     ``initial_policy`` fine-tunes a saved policy (e.g. an expert after a change of the
@@ -92,7 +97,8 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
 
     from herd_robosuite.tasks.scenes import get_scene
 
-    factory = HandTaskFactory(scene=scene, robot=HAND, target=target, servo_targets=servo_targets)
+    robot, alpha = (HAND, 0.0) if alpha is None else (HERD, tuple(np.broadcast_to(alpha, (load_space(target).dim,))))
+    factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo_targets)
     n_frames = get_scene(scene).load_states("retargeted").num_frames  # the states HerdDexYCB resets to
     log_std = exploration_log_std(factory) if init_log_std is None else float(init_log_std)
     config = TrainConfig(env_factory=factory, run_dir=run_dir, n_iterations=iterations,
@@ -103,15 +109,18 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
                          progress=progress)
     result = train(config)
     out = describe_result(result)
-    out.update(scene=scene, target=target, curriculum=curriculum, seed=seed, servo_targets=servo_targets)
+    out.update(scene=scene, target=target, curriculum=curriculum, seed=seed, servo_targets=servo_targets, robot=robot)
+    if robot == HERD:
+        out["alpha"] = [float(a) for a in alpha]
     return out
 
 
 def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target: str = "sawyer", alpha=0.0,
-             episodes: int = 50, seed: int = 12345, deterministic: bool = True, workers: int | None = None) -> dict:
+             episodes: int = 50, seed: int = 12345, deterministic: bool = True, start_frame: int = 0,
+             workers: int | None = None) -> dict:
     """Success of ``policy`` (default: the scene's shipped expert) over ``episodes`` episodes.
 
-    Episodes start at the demonstration's initial state (frame 0), mapped onto the
+    Episodes start at the demonstration's frame ``start_frame`` (0: its initial state), mapped onto the
     robot (``HerdDexYCB.map_state``): herd robots at any alpha, and the stock
     ``Sawyer``/``Jaco``, which start where their target's alpha = 1 robot does. A policy
     of the evolving robot (its action is the hand's, 37 values) runs on those stock
@@ -131,7 +140,7 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     # The policy's observation says which hand action it was trained with.
     layout = [name for name, _ in loaded.observation_layout]
     servo = "incremental" if SERVO_TARGETS_KEY in layout else "absolute"
-    from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HERD
+    from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS
 
     herd_policy = SERVO_TARGETS_KEY in layout
     interface = "herd" if robot in ADAPTED_ROBOTS and herd_policy else "stock"
@@ -140,10 +149,15 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
                          f"({target.capitalize()}), not on {robot!r}; pass --target {robot.lower()}")
     factory = HandTaskFactory(scene=scene, robot=robot, target=target,
                               alpha=alpha, servo_targets=None if interface == "herd" else servo, interface=interface)
-    start = 0 if robot in (HAND, HERD) + ADAPTED_ROBOTS else None
+    from herd_robosuite.tasks.scenes import get_scene
+
+    n_frames = get_scene(scene).load_states("retargeted").num_frames
+    if not 0 <= int(start_frame) < n_frames:
+        raise ValueError(f"start frame {start_frame} is outside scene {scene!r}'s demonstration (frames 0 to {n_frames - 1})")
+    start = int(start_frame) if robot in (HAND, HERD) + ADAPTED_ROBOTS else None
     result = evaluate_policy(loaded, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
                              start_state=start, n_workers=workers)
-    result.update(policy=str(policy), scene=scene, robot=robot, target=target)
+    result.update(policy=str(policy), scene=scene, robot=robot, target=target, start_frame=start)
     return result
 
 

@@ -73,12 +73,13 @@ def test_the_arm_controller_tracks_the_control_site_which_is_the_grip_site_at_al
     set_alpha(env, 0.0)
 
 
-def test_a_freed_arm_holds_still_under_the_neutral_action(task_env):
+def test_a_freed_arm_holds_still_under_the_neutral_action(task_env, request):
     """Elbow at 0.05: the confinement box is open (7.5 cm); the hand's weight must not push the arm through it."""
     env = task_env
     if env.herd_target == "jaco":
-        pytest.xfail("known: the Jaco arm, welded, already vibrates in its null space on the hand (arm joint speeds "
-                     "~1.5 rad/s) and drifts ~11 cm once the confinement opens")
+        request.node.add_marker(pytest.mark.xfail(strict=True, reason=(
+            "known defect: the Jaco arm, welded, already vibrates in its null space on the hand (arm joint speeds "
+            "~1.5 rad/s) and drifts ~11 cm once the confinement opens")))
     space = load_space(env.herd_target)
     set_alpha(env, space.parse_alpha("elbow=0.05"))
     env.reset_to_state(0)

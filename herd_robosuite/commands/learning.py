@@ -58,15 +58,22 @@ def _train_expert(args: argparse.Namespace) -> int:
     from herd_robosuite.cli import emit
     from herd_robosuite.expert import evaluate, ship_expert, train_expert
 
+    from herd_robosuite.learning.hand_task import HAND, HERD
+    from herd_robosuite.models.space import load_space
+
+    alpha = None if args.alpha is None else tuple(float(v) for v in load_space(args.target).parse_alpha(args.alpha))
+    if alpha is not None and args.ship:
+        raise ValueError("--ship installs the hand's expert; a policy trained with --alpha is not one")
     run_dir = args.run_dir or f"runs/expert/{args.scene}/{args.curriculum}-seed{args.seed}"
-    summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target,
+    summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target, alpha=alpha,
                            iterations=args.iterations, episodes=args.episodes, seed=args.seed,
                            step_size=args.step_size, init_log_std=args.init_log_std,
                            servo_targets=args.servo_targets, stop_success=args.stop_success,
                            initial_policy=args.initial_policy, workers=args.workers,
                            backend=args.backend, resume=args.resume, progress=not args.json)
     if args.evaluate or args.ship:
-        summary["evaluation"] = evaluate(args.scene, summary["policy"], target=args.target,
+        summary["evaluation"] = evaluate(args.scene, summary["policy"], robot=HAND if alpha is None else HERD,
+                                         target=args.target, alpha=0.0 if alpha is None else alpha,
                                          episodes=args.evaluate or 50, workers=args.workers)
     if args.ship:
         command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
@@ -84,7 +91,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.alpha is not None:
         alpha = tuple(float(v) for v in load_space(args.target).parse_alpha(args.alpha))
     result = evaluate(args.scene, args.policy, robot=args.robot, target=args.target, alpha=alpha,
-                      episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic, workers=args.workers)
+                      episodes=args.episodes, seed=args.seed, deterministic=not args.stochastic,
+                      start_frame=args.start_frame, workers=args.workers)
     emit(result, args.json)
     return 0
 
@@ -109,6 +117,8 @@ def register(subparsers) -> None:
                     help="the hand's action: moves of its servo targets (default) or the targets themselves")
     tr.add_argument("--stop-success", type=float, default=None, metavar="Q",
                     help="stop once an iteration from the demo's initial state reaches success Q")
+    tr.add_argument("--alpha", help="train on the evolving robot at this alpha instead of the hand (as herd evaluate "
+                                    "--alpha: one value, D values, or NAME=VALUE pairs)")
     tr.add_argument("--initial-policy", metavar="POLICY",
                     help="fine-tune this saved policy (.safetensors) instead of starting from a fresh one")
     tr.add_argument("--seed", type=int, default=0)
@@ -134,6 +144,8 @@ def register(subparsers) -> None:
     ev.add_argument("--episodes", type=int, default=50)
     ev.add_argument("--seed", type=int, default=12345)
     ev.add_argument("--stochastic", action="store_true", help="sample actions instead of the policy's mean")
+    ev.add_argument("--start-frame", type=int, default=0,
+                    help="demonstration frame the episodes start at (default 0, the initial state)")
     ev.add_argument("--workers", type=int, default=None)
     ev.add_argument("--json", action="store_true")
     ev.set_defaults(func=_evaluate)
