@@ -83,18 +83,47 @@ def test_herd_scenes_json():
     assert len(scenes) >= 5 and all(s["states"] and s["object"]["mass_kg"] > 0 for s in scenes)
 
 
+def _quat_angle_deg(q1, q2) -> np.ndarray:
+    """Angles (deg) between rows of two arrays of unit quaternions (any component order, the same in both)."""
+    return np.rad2deg(2 * np.arccos(np.clip(np.abs(np.sum(q1 * q2, axis=-1)), 0.0, 1.0)))
+
+
+# How far a regenerated demo may lie from the shipped one. The grasp is simulated: another CPU, or
+# a change of the robot's physics elsewhere (its arm controller, say), changes the last bits of a
+# step and contact amplifies them over the 107 frames. Measured after such a change: object 2.8 mm
+# and 3.5 deg, keypoints 7.6 mm, hand joints 0.09 rad; the same grasp (lift 0.113 m, turn 26 deg).
+OBJECT_POS_TOL = 0.006  # m
+OBJECT_ANGLE_TOL = 6.0  # deg
+KEYPOINT_TOL = 0.015  # m
+LIFT_TOL = 0.01  # m
+
+
 def test_generator_is_deterministic_and_matches_the_shipped_demo(tmp_path):
+    """Bitwise the same twice on one machine; within the physics' tolerance of the shipped demo anywhere."""
     from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB as ALL
 
     ycb_class = "061_foam_brick"
     seed = sorted(ALL).index(ycb_class)  # the script's seeds: 0, 1, ... in sorted class order
-    info = make_demo(tmp_path, ycb_class, seed=seed)
-    shipped = get_scene(f"{ycb_class}_synthetic").sequence_dir
+    first = make_demo(tmp_path / "a", ycb_class, seed=seed)
+    second = make_demo(tmp_path / "b", ycb_class, seed=seed)
     for rel in ("pose.npz", "900000000001/labels_000040.npz", "true_states.npz"):
-        with np.load(f"{info['sequence_dir']}/{rel}") as new, np.load(shipped / rel) as old:
-            assert sorted(new.files) == sorted(old.files)
-            for key in new.files:
-                assert np.array_equal(new[key], old[key]), (rel, key)
+        with np.load(f"{first['sequence_dir']}/{rel}") as a, np.load(f"{second['sequence_dir']}/{rel}") as b:
+            assert sorted(a.files) == sorted(b.files)
+            for key in a.files:
+                assert np.array_equal(a[key], b[key]), (rel, key)
+    shipped = get_scene(f"{ycb_class}_synthetic").sequence_dir
+    with np.load(f"{first['sequence_dir']}/true_states.npz") as new, np.load(shipped / "true_states.npz") as old:
+        assert sorted(new.files) == sorted(old.files)
+        assert new["hand_qpos"].shape == old["hand_qpos"].shape
+        assert np.abs(new["object_pos"] - old["object_pos"]).max() < OBJECT_POS_TOL
+        assert _quat_angle_deg(new["object_quat_wxyz"], old["object_quat_wxyz"]).max() < OBJECT_ANGLE_TOL
+        assert np.linalg.norm(new["keypoints"] - old["keypoints"], axis=-1).max() < KEYPOINT_TOL
+        lift = lambda z: z[:, 2].max() - z[0, 2]  # noqa: E731  (the grasp's outcome: how high the object went)
+        assert abs(lift(new["object_pos"]) - lift(old["object_pos"])) < LIFT_TOL
+        np.testing.assert_array_equal(new["mount_pos"], old["mount_pos"])  # placement is not simulated
+    with np.load(f"{first['sequence_dir']}/pose.npz") as new, np.load(shipped / "pose.npz") as old:
+        np.testing.assert_array_equal(new["pose_m"], old["pose_m"])  # the hand's pose parameters: not simulated
+        assert np.abs(new["pose_y"][..., 4:] - old["pose_y"][..., 4:]).max() < OBJECT_POS_TOL
 
 
 def test_herd_retarget_cli(tmp_path):
