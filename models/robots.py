@@ -27,7 +27,6 @@ from robosuite.robots import ROBOT_CLASS_MAPPING
 from robosuite.robots.fixed_base_robot import FixedBaseRobot
 
 from herd_robosuite.models import build_context
-from herd_robosuite.models.hand_builder import CONTROL_SITE
 from herd_robosuite.models.midphase import MidphaseTrees
 from herd_robosuite.models.morph import morph
 from herd_robosuite.models.space import load_space
@@ -276,11 +275,13 @@ class HerdRobot(FixedBaseRobot):
         holds rigidly. The hand moves its grip site with its own elbow and wrist joints;
         an arm controller tracking it would fight every move of the hand. The control
         site is where the grip site is with those joints at zero, fixed to the mount, and
-        at alpha = 1 (elbow and wrist frozen at zero) it is the grip site.
+        at alpha = 1 (elbow and wrist frozen at zero) it is the grip site. The space file
+        chooses (``arm_control_site``).
         """
         super()._postprocess_part_controller_config()
+        site = self.robot_model.space.arm_control_site
         for arm in self.arms:
-            self.part_controller_config[arm]["ref_name"] = self.gripper[arm].naming_prefix + CONTROL_SITE
+            self.part_controller_config[arm]["ref_name"] = self.gripper[arm].naming_prefix + site
 
     @property
     def action_dim(self):

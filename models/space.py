@@ -41,6 +41,8 @@ class ParameterSpace:
     fingers: dict[str, Any] = field(repr=False)
     palm: dict[str, Any] = field(repr=False)
     meshes: dict[str, str] = field(repr=False)
+    arm_control_site: str = "control_site"  # the hand's site the arm's controller tracks (the space file says why)
+    arm_readings_idle_when_confined: bool = True  # the arm's readings never change while it is confined
 
     @property
     def dim(self) -> int:
@@ -170,6 +172,15 @@ _KIND_GROUP = {"segment": "finger_lengths", "shape": "finger_shapes", "knuckle":
                "arm_length": "arm_length", "elbow": "elbow"}
 
 
+ARM_CONTROL_SITES = ("control_site", "grip_site")
+
+
+def _control_site(name: str, path: Path) -> str:
+    if name not in ARM_CONTROL_SITES:
+        raise ValueError(f"{path}: arm_control_site is {name!r}; expected one of {ARM_CONTROL_SITES}")
+    return name
+
+
 def _number(text: str, expected: str) -> float:
     try:
         return float(text)
@@ -198,4 +209,6 @@ def load_space(target: str) -> ParameterSpace:
         fingers=data["fingers"],
         palm=data["palm"],
         meshes=data["meshes"],
+        arm_control_site=_control_site(data.get("arm_control_site", "control_site"), path),
+        arm_readings_idle_when_confined=bool(data.get("arm_readings_idle_when_confined", True)),
     )

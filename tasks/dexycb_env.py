@@ -12,7 +12,9 @@ fixed pose ``T_world_mount``; the table frame is put at
 height, centred under the table frame's origin. With the demonstration's elbow and hand joints the α = 0 robot's hand
 is then exactly where the demonstration's hand is, relative to the object.
 Stock robots (``Sawyer``, ``Jaco``, ``Panda``) get the same placement relative to
-their own base (computed with the α = 0 hand's forearm). A demonstration whose
+their own base (computed with the α = 0 hand's forearm); a stock ``Sawyer`` or
+``Jaco`` also starts its arm where its target's alpha = 1 robot starts, a setting
+of the task (robosuite's own start pose is 0.28 / 0.59 rad away from it). A demonstration whose
 mount is not upright in the robot's orientation (its table would be tilted)
 is refused with an error.
 
@@ -38,7 +40,7 @@ robosuite's):
 ``goal_quat``           4   goal orientation
 ``object_to_goal_pos``  3   goal_pos - object_pos
 ``object_to_goal_angle`` 1  rotation angle between object and goal (rad)
-``palm_pos``            3   hand's palm body (herd robots) or the gripper's grip site (stock)
+``palm_pos``            3   hand's palm body (herd robots), the alpha = 1 palm (stock Sawyer/Jaco), else the grip site
 ``palm_quat``           4   its orientation
 ``object_to_palm_pos``  3   palm_pos - object_pos
 ====================== ==== ==========================================================
@@ -49,9 +51,13 @@ synchronised joints of the evolving gripper) are robosuite's
 
 **Demonstration states** (reverse curriculum): ``demo_state(t)`` is frame ``t``
 of the scene's state trajectory in the world frame, ``reset_to_state(state)``
-resets the episode and puts the hand joints (elbow included) and the object
-there, arm at its start pose; ``demo_action(t)`` is the action whose hand servo
-targets are that frame's joints.
+resets the episode with the object there and the robot mapped onto the state
+(``map_state``, ``herd_robosuite.tasks.demo_states``): the palm where the
+alpha = 0 hand has it, the hand's joints clipped into the robot's ranges, the
+arm's joints (inverse kinematics) taking up the rest, the confinement anchored
+there. It works on herd robots at any alpha and on the stock ``Sawyer``/``Jaco``,
+which start where their target's alpha = 1 robot starts. ``demo_action(t)`` is
+the action whose hand servo targets are that frame's joints.
 """
 from __future__ import annotations
 

@@ -59,14 +59,16 @@ def test_on_the_hand_the_arm_starts_where_it_always_did(task_env):
     np.testing.assert_allclose(task_env.sim.data.qpos[robot._ref_joint_pos_indexes], robot.init_qpos, atol=1e-9)
 
 
-def test_the_arm_controller_tracks_the_control_site_which_is_the_grip_site_at_alpha_1(task_env):
+def test_the_arm_controller_tracks_the_space_s_site_and_the_control_site_is_the_grip_site_at_alpha_1(task_env):
     env = task_env
     set_alpha(env, 1.0)
     env.reset_to_state(0)
     model, data = env.sim.model, env.sim.data
     controller = env.robots[0].part_controllers["right"]
-    assert controller.ref_name.endswith("control_site")
-    control, grip = model.site_name2id(controller.ref_name), model.site_name2id("gripper0_right_grip_site")
+    assert controller.ref_name == "gripper0_right_" + load_space(env.herd_target).arm_control_site
+    assert load_space("sawyer").arm_control_site == "control_site"
+    control = model.site_name2id("gripper0_right_control_site")
+    grip = model.site_name2id("gripper0_right_grip_site")
     # equal up to the frozen joints' width (1e-6 m or rad) in which the reset leaves the hand
     np.testing.assert_allclose(data.site_xpos[control], data.site_xpos[grip], atol=1e-5)
     np.testing.assert_allclose(data.site_xmat[control], data.site_xmat[grip], atol=1e-5)
@@ -127,6 +129,7 @@ def test_idle_parts_of_the_hand_and_of_a_freed_robot():
         groups = hand.action_groups()
         assert idle.action_indices == list(range(groups["arm"].start, groups["arm"].stop)) + [groups["grip"].start]
         slices = hand.observable_slices()
+        assert load_space("sawyer").arm_readings_idle_when_confined
         for name in ("robot0_joint_pos", "robot0_joint_vel", "robot0_eef_quat"):
             assert set(range(slices[name].start, slices[name].stop)) <= set(idle.observations)
         assert not set(range(slices["object_pos"].start, slices["object_pos"].stop)) & set(idle.observations)

@@ -105,7 +105,8 @@ class HandTaskEnv(RobosuiteGymEnv):
         """What this robot's actions cannot move and its observations never show changing.
 
         On herd robots (:meth:`ParameterSpace.idle`): while the arm is confined, the arm's
-        action (neutral 0: hold the pose) and the arm's own readings (joint positions,
+        action (neutral 0: hold the pose) and, where the space says the weld holds the arm
+        still (``arm_readings_idle_when_confined``), the arm's own readings (joint positions,
         velocities, accelerations, the end effector's orientation); while the
         synchronised joints are frozen, the grip command (neutral: ``neutral_grip``) and
         those joints' positions and velocities. Nothing on a stock robot.
@@ -119,6 +120,7 @@ class HandTaskEnv(RobosuiteGymEnv):
         prefix = robot.robot_model.naming_prefix
         if idle["arm"]:
             actions += [(i, 0.0) for i in range(groups["arm"].start, groups["arm"].stop)]
+        if idle["arm"] and robot.robot_model.space.arm_readings_idle_when_confined:
             for name in ARM_OBSERVABLES:
                 where = slices.get(prefix + name)
                 observations += [] if where is None else list(range(where.start, where.stop))

@@ -10,6 +10,13 @@ target: sawyer
 title: Sawyer arm with the Rethink two-finger gripper
 robot: Sawyer
 gripper: RethinkGripper
+# The site the arm's controller tracks: `control_site` (where the grip site is with the elbow
+# and the wrist at zero, fixed to the mount; the grip site itself at alpha = 1) or robosuite's
+# `grip_site`, which the hand's own joints move.
+arm_control_site: control_site
+# Whether the arm's own readings are idle while it is confined: constant up to the weld's
+# sub-millimetre give, so a policy trained on the hand can have learned nothing from them.
+arm_readings_idle_when_confined: true
 
 # Which hand finger becomes which gripper finger. `host` bodies are hand bodies;
 # stock poses are those of robosuite's rethink_gripper.xml, in the frame of the
