@@ -191,3 +191,20 @@ def test_idle_actions_stay_neutral_through_expert_training(tmp_path):
     finally:
         env.close()
     assert idle and idle.is_neutral(policy)
+
+
+def test_the_sensitivity_table_s_command_on_one_cell():
+    """``herd evaluate --robot herd --alpha elbow=0.05``: the shipped Sawyer expert, the arm freed 5 %, still succeeds."""
+    import json
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-m", "herd_robosuite.cli", "evaluate", "--scene", SCENE, "--robot", "herd",
+                          "--target", "sawyer", "--alpha", "elbow=0.05", "--episodes", "1", "--workers", "1", "--json"],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    assert result["success"] == 1.0 and result["robot"] == "herd"
+    bad = subprocess.run([sys.executable, "-m", "herd_robosuite.cli", "evaluate", "--scene", SCENE, "--robot", "herd",
+                          "--alpha", "elbows=0.05", "--episodes", "1"], capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and bad.stderr.startswith("herd: error:") and "elbows" in bad.stderr
