@@ -75,50 +75,52 @@ def test_the_arm_controller_tracks_the_space_s_site_and_the_control_site_is_the_
     set_alpha(env, 0.0)
 
 
+# Known defects of the Jaco target (README, "Continuity along α"): strict, so a fix shows up here.
+JACO_ARM_VIBRATES = ("the Jaco arm, welded, already vibrates in its null space on the hand (arm joint speeds "
+                     "~1.5 rad/s) and drifts ~11 cm once the confinement opens")
+JACO_FINGER_COUPLING = ("the Jaco fingers' distal coupling (a tendon equality to the stock reference length, 0.64) "
+                        "disagrees with the frozen pose (0.44) and drags the opening fingers to their limit")
+
+
+def _start_holding(env, request, alpha_text: str, jaco_defect: str):
+    """Reset frame 0 at ``alpha_text`` and return the action that holds the hand with the neutral grip."""
+    if env.herd_target == "jaco":
+        request.node.add_marker(pytest.mark.xfail(strict=True, reason="known defect: " + jaco_defect))
+    set_alpha(env, load_space(env.herd_target).parse_alpha(alpha_text))
+    env.reset_to_state(0)
+    action = env.hand_action(env.sim.data.ctrl[env._hand_actuators])
+    action[-1] = env.robots[0].gripper["right"].neutral_grip
+    return action
+
+
 def test_a_freed_arm_holds_still_under_the_neutral_action(task_env, request):
     """Elbow at 0.05: the confinement box is open (7.5 cm); the hand's weight must not push the arm through it."""
     env = task_env
-    if env.herd_target == "jaco":
-        request.node.add_marker(pytest.mark.xfail(strict=True, reason=(
-            "known defect: the Jaco arm, welded, already vibrates in its null space on the hand (arm joint speeds "
-            "~1.5 rad/s) and drifts ~11 cm once the confinement opens")))
-    space = load_space(env.herd_target)
-    set_alpha(env, space.parse_alpha("elbow=0.05"))
-    env.reset_to_state(0)
-    eef = env._eef_body_id
-    start = env.sim.data.xpos[eef].copy()
-    action = env.hand_action(env.sim.data.ctrl[env._hand_actuators])
-    action[-1] = env.robots[0].gripper["right"].neutral_grip
+    action = _start_holding(env, request, "elbow=0.05", JACO_ARM_VIBRATES)
+    start = env.sim.data.xpos[env._eef_body_id].copy()
     for _ in range(20):
         env.step(action)
-    assert np.linalg.norm(env.sim.data.xpos[eef] - start) < 5e-3
+    assert np.linalg.norm(env.sim.data.xpos[env._eef_body_id] - start) < 5e-3
     set_alpha(env, 0.0)
 
 
 def test_the_neutral_grip_holds_the_synchronised_joints_as_they_open(task_env, request):
+    """Half-way open, the synchronised servos under the neutral grip stay at their frozen value (within 2 % of the range)."""
     env = task_env
-    if env.herd_target == "jaco":
-        request.node.add_marker(pytest.mark.xfail(strict=True, reason=(
-            "known defect: the Jaco fingers' distal coupling (a tendon equality to the stock reference length, "
-            "0.64) disagrees with the frozen pose (0.44) and drags the opening fingers to their limit")))
     space = load_space(env.herd_target)
     group = "synchronised_joints" if "synchronised_joints" in space.parameter_groups() else "finger_joint_ranges"
-    set_alpha(env, space.parse_alpha(f"{group}=0.5"))
-    env.reset_to_state(0)
-    gripper = env.robots[0].gripper["right"]
-    sync = [j for j in gripper.joints if j[len(gripper.naming_prefix):] in space.sync_joints]
-    adr = [env.sim.model._model.joint(j).qposadr[0] for j in sync]
-    frozen = {s["name"]: s["frozen"] for f in space.fingers.values() for s in f["sync"]}
-    actuated = {s["name"] for f in space.fingers.values() for s in f["sync"] if "ctrlrange" in s}
-    action = env.hand_action(env.sim.data.ctrl[env._hand_actuators])
-    action[-1] = gripper.neutral_grip
-    env.sim.data._data.qpos[adr] = [frozen[j[len(gripper.naming_prefix):]] for j in sync]
+    action = _start_holding(env, request, f"{group}=0.5", JACO_FINGER_COUPLING)
+    model, data = env.sim.model._model, env.sim.data._data
+    prefix = env.robots[0].gripper["right"].naming_prefix
+    specs = {s["name"]: s for f in space.fingers.values() for s in f["sync"]}
+    for name, spec in specs.items():
+        data.qpos[model.joint(prefix + name).qposadr[0]] = spec["frozen"]
     for _ in range(10):
         env.step(action)
-    for joint, a in zip(sync, adr):
-        name = joint[len(gripper.naming_prefix):]
-        if name in actuated:
-            assert abs(env.sim.data.qpos[a] - frozen[name]) < 0.02 * (np.ptp(env.sim.model.jnt_range[env.sim.model.joint_name2id(joint)]) + 1e-9), name
+    for name, spec in specs.items():
+        if "ctrlrange" in spec:  # the actuated ones; their distal partners follow the coupling
+            joint = model.joint(prefix + name)
+            assert abs(data.qpos[joint.qposadr[0]] - spec["frozen"]) < 0.02 * np.ptp(model.jnt_range[joint.id]), name
     set_alpha(env, 0.0)
 
 
