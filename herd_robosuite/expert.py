@@ -16,14 +16,15 @@ different synchronised joints: ``policy.safetensors``, ``expert.json``
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.learning.hand_task import HAND, HERD, SERVO_TARGETS_KEY, HandTaskFactory
+from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HAND, HERD, SERVO_TARGETS_KEY, HandTaskFactory
 from herd_robosuite.models.space import load_space
-from herd_robosuite.tasks.scenes import DEMO_ROOT
+from herd_robosuite.tasks.scenes import DEMO_ROOT, get_scene
 
 EXPERT_ROOT = DEMO_ROOT.parent / "experts"
 CURRICULA = ("reverse", "scratch")
@@ -140,8 +141,9 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     # The policy's observation says which hand action it was trained with.
     layout = [name for name, _ in loaded.observation_layout]
     servo = "incremental" if SERVO_TARGETS_KEY in layout else "absolute"
-    from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS
-
+    n_frames = get_scene(scene).load_states("retargeted").num_frames
+    if not 0 <= int(start_frame) < n_frames:
+        raise ValueError(f"start frame {start_frame} is outside scene {scene!r}'s demonstration (frames 0 to {n_frames - 1})")
     herd_policy = SERVO_TARGETS_KEY in layout
     interface = "herd" if robot in ADAPTED_ROBOTS and herd_policy else "stock"
     if interface == "herd" and robot.lower() != target:
@@ -149,11 +151,6 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
                          f"({target.capitalize()}), not on {robot!r}; pass --target {robot.lower()}")
     factory = HandTaskFactory(scene=scene, robot=robot, target=target,
                               alpha=alpha, servo_targets=None if interface == "herd" else servo, interface=interface)
-    from herd_robosuite.tasks.scenes import get_scene
-
-    n_frames = get_scene(scene).load_states("retargeted").num_frames
-    if not 0 <= int(start_frame) < n_frames:
-        raise ValueError(f"start frame {start_frame} is outside scene {scene!r}'s demonstration (frames 0 to {n_frames - 1})")
     start = int(start_frame) if robot in (HAND, HERD) + ADAPTED_ROBOTS else None
     result = evaluate_policy(loaded, factory, n_episodes=episodes, seed=seed, deterministic=deterministic,
                              start_state=start, n_workers=workers)
@@ -185,10 +182,21 @@ def neutralise_expert(scene: str, target: str = "sawyer", *, command: str, episo
     if idle.is_neutral(policy):
         return json.loads((path.parent / "expert.json").read_text())["evaluation"]
     idle.neutralise(policy)
-    save_policy(policy, path, extra=getattr(policy, "saved_extra", {}))
-    evaluation = evaluate(scene, str(path), target=target, episodes=episodes, workers=workers)
+    candidate = path.with_name("policy.neutralised.safetensors")  # the shipped file stays until it is proven
+    save_policy(policy, candidate, extra=getattr(policy, "saved_extra", {}))
     meta_path = path.parent / "expert.json"
     meta = json.loads(meta_path.read_text())
+    try:
+        evaluation = evaluate(scene, str(candidate), target=target, episodes=episodes, workers=workers)
+        before = meta.get("evaluation", {}).get("success", 0.0)
+        if evaluation["success"] < before:
+            raise ValueError(f"{scene}/{target}: the neutralised expert succeeds {evaluation['success']:.2f} on the "
+                             f"hand against {before:.2f}; its idle parts are not idle there, so it was not re-shipped")
+        os.replace(candidate, path)
+    finally:
+        if candidate.exists():
+            candidate.unlink()
+    evaluation["policy"] = path.name  # the file beside expert.json
     meta.setdefault("revisions", []).append({
         "event": "neutralised the weights of the hand's idle parts (herd_robosuite.learning.idle)",
         "command": command, "idle": idle.to_dict(), "evaluation_before": meta.get("evaluation")})
