@@ -74,9 +74,3 @@ def arm_qpos_for_mount(stock_cls, seed, T_base_mount: np.ndarray) -> np.ndarray:
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T_base_mount[:3, :3]).reshape(9))
     return solve_arm_qpos(stock_cls, seed, T_base_mount[:3, 3], quat)
-
-
-def pose_to_pos_quat(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T[:3, :3]).reshape(9))
-    return T[:3, 3].copy(), quat
