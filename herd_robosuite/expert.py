@@ -98,7 +98,7 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
 
     from herd_robosuite.tasks.scenes import get_scene
 
-    robot, alpha = (HAND, 0.0) if alpha is None else (HERD, tuple(np.broadcast_to(alpha, (load_space(target).dim,))))
+    robot, alpha = (HAND, 0.0) if alpha is None else (HERD, tuple(float(a) for a in load_space(target).validate(alpha)))
     factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo_targets)
     n_frames = get_scene(scene).load_states("retargeted").num_frames  # the states HerdDexYCB resets to
     log_std = exploration_log_std(factory) if init_log_std is None else float(init_log_std)

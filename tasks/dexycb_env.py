@@ -73,9 +73,7 @@ from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.observables import Observable, sensor
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
-from herd_robosuite.models.morph import sync_specs
 from herd_robosuite.models.robots import arm_start_qpos, forearm_length, mount_home_pose
-from herd_robosuite.models.space import load_space
 from herd_robosuite.state_trajectory import StateTrajectory
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
@@ -268,7 +266,6 @@ class HerdDexYCB(ManipulationEnv):
         self._object_qvel = slice(int(joint.dofadr[0]), int(joint.dofadr[0]) + 6)
         robot = self.robots[0]
         self._eef_body_id = self.sim.model.body_name2id(robot.robot_model.eef_name["right"])
-        self._stock_fingers = None
         if self.is_herd_robot:
             self.palm_body_id = self.sim.model.body_name2id(f"{HAND_PREFIX}palm")
             self._palm = ("body", self.palm_body_id)
@@ -283,12 +280,6 @@ class HerdDexYCB(ManipulationEnv):
             hand1, _, _ = demo_states.hand_alone(self.target, 1)
             frozen = demo_states.clip_to_ranges(hand1, [hand1.joint(n).id for n in QPOS_NAMES], np.zeros(len(QPOS_NAMES)))
             self._palm = ("eef", self._eef_body_id, demo_states.palm_in_mount(self.target, frozen, end=1))
-            # ... and its fingers start where the alpha = 1 robot's synchronised joints do.
-            gripper = robot.gripper["right"]
-            starts = {s["stock_joint"]: s["init"] for s in sync_specs(load_space(self.target)).values()}
-            names = [j[len(gripper.naming_prefix):] for j in gripper.joints]
-            self._stock_fingers = (np.array([model.joint(j).qposadr[0] for j in gripper.joints]),
-                                   np.array([starts[n] for n in names]))
         else:
             site = self.robots[0].gripper["right"].important_sites["grip_site"]
             self._palm = ("site", self.sim.model.site_name2id(site))
@@ -384,8 +375,6 @@ class HerdDexYCB(ManipulationEnv):
         super()._reset_internal()
         self.success_steps = 0
         qpos = self.sim.data._data.qpos
-        if self._stock_fingers is not None:
-            qpos[self._stock_fingers[0]] = self._stock_fingers[1]
         qpos[self._object_qpos] = np.concatenate([self.object_start_pos, self.object_start_quat])
         self.sim.data._data.qvel[self._object_qvel] = 0.0
 

@@ -52,6 +52,7 @@ def _bench_sampler(args: argparse.Namespace) -> int:
 
 
 def _train_expert(args: argparse.Namespace) -> int:
+    import hashlib
     import shlex
     import sys
 
@@ -65,6 +66,9 @@ def _train_expert(args: argparse.Namespace) -> int:
     if alpha is not None and args.ship:
         raise ValueError("--ship installs the hand's expert; a policy trained with --alpha is not one")
     run_dir = args.run_dir or f"runs/expert/{args.scene}/{args.curriculum}-seed{args.seed}"
+    if alpha is not None and not args.run_dir:  # not the hand's run: a folder of its own, named by its alpha
+        label = f"{alpha[0]:g}" if len(set(alpha)) == 1 else hashlib.sha1(repr(alpha).encode()).hexdigest()[:8]
+        run_dir = f"runs/herd/{args.scene}/{args.target}-alpha{label}-{args.curriculum}-seed{args.seed}"
     summary = train_expert(args.scene, run_dir, curriculum=args.curriculum, target=args.target, alpha=alpha,
                            iterations=args.iterations, episodes=args.episodes, seed=args.seed,
                            step_size=args.step_size, init_log_std=args.init_log_std,
@@ -124,7 +128,8 @@ def register(subparsers) -> None:
     tr.add_argument("--seed", type=int, default=0)
     tr.add_argument("--workers", type=int, default=None, help="rollout worker processes (default: the cores)")
     tr.add_argument("--backend", default="process", choices=("process", "ray"))
-    tr.add_argument("--run-dir", help="checkpoint/log folder (default runs/expert/SCENE/CURRICULUM-seedSEED)")
+    tr.add_argument("--run-dir", help="checkpoint/log folder (default runs/expert/SCENE/CURRICULUM-seedSEED; "
+                                      "with --alpha runs/herd/SCENE/TARGET-alphaA-CURRICULUM-seedSEED)")
     tr.add_argument("--resume", action="store_true", help="continue the run in --run-dir")
     tr.add_argument("--evaluate", type=int, default=0, metavar="N",
                     help="afterwards, evaluate N episodes from the demo's initial state")

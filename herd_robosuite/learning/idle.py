@@ -54,12 +54,6 @@ class IdleParts:
     def action_indices(self) -> list[int]:
         return [i for i, _ in self.actions]
 
-    def intersection(self, other: "IdleParts") -> "IdleParts":
-        """What is idle on both robots (for training on several at once)."""
-        theirs = dict(other.actions)
-        actions = [(i, v) for i, v in self.actions if i in theirs and theirs[i] == v]
-        return IdleParts(tuple(actions), tuple(sorted(set(self.observations) & set(other.observations))))
-
     def _check(self, policy) -> tuple[nn.Linear, nn.Linear]:
         linears = [m for m in policy.mean_net if isinstance(m, nn.Linear)]
         bad_a = [i for i in self.action_indices if not 0 <= i < policy.act_dim]
