@@ -201,10 +201,15 @@ def neutralise_expert(scene: str, target: str = "sawyer", *, command: str, episo
         "event": "neutralised the weights of the hand's idle parts (herd_robosuite.learning.idle)",
         "command": command, "idle": idle.to_dict(), "evaluation_before": meta.get("evaluation")})
     meta["evaluation"] = evaluation
-    tmp = meta_path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    tmp.replace(meta_path)
+    _write_meta(meta_path, meta)
     return evaluation
+
+
+def _write_meta(path: Path, meta: dict) -> None:
+    """Write an expert's ``expert.json`` atomically (a reader sees the old file or the new one)."""
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(meta, indent=2) + "\n")
+    tmp.replace(path)
 
 
 def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summary: dict) -> Path:
@@ -218,7 +223,5 @@ def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summar
     meta = {"scene": scene, "command": command, "seed": summary.get("seed"), "iterations": summary.get("iterations"),
             "wall_time_s": summary.get("wall_time_s"), "curriculum": summary.get("curriculum"),
             "target": summary.get("target"), "evaluation": evaluation}
-    tmp = out / "expert.json.tmp"
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    tmp.replace(out / "expert.json")
+    _write_meta(out / "expert.json", meta)
     return out

@@ -95,6 +95,11 @@ def _quat_wxyz(R) -> np.ndarray:
     return q
 
 
+def normalised_servo_targets(targets, lo, hi) -> np.ndarray:
+    """Servo targets in the [-1, 1] of robosuite's action, by the servos' control ranges ``lo``..``hi``."""
+    return np.clip(2.0 * (np.asarray(targets) - lo) / np.maximum(hi - lo, 1e-12) - 1.0, -1.0, 1.0)
+
+
 def quat_angle(q1_wxyz, q2_wxyz) -> float:
     """Rotation angle (rad, in [0, π]) between two orientations."""
     d = abs(float(np.dot(q1_wxyz, q2_wxyz)) / (np.linalg.norm(q1_wxyz) * np.linalg.norm(q2_wxyz)))
@@ -494,8 +499,7 @@ class HerdDexYCB(ManipulationEnv):
         low, _ = self.action_spec
         gripper_dof = self.robots[0].gripper["right"].dof
         start = self.action_dim - gripper_dof
-        span = np.maximum(hi - lo, 1e-12)
-        action[start: start + len(QPOS_NAMES)] = np.clip(2.0 * (np.asarray(hand_qpos) - lo) / span - 1.0, -1.0, 1.0)
+        action[start: start + len(QPOS_NAMES)] = normalised_servo_targets(hand_qpos, lo, hi)
         action[-1] = -1.0
         return action
 

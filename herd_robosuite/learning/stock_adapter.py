@@ -50,6 +50,7 @@ from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.models.morph import sync_specs
 from herd_robosuite.models.space import load_space
 from herd_robosuite.tasks import demo_states
+from herd_robosuite.tasks.dexycb_env import normalised_servo_targets
 
 
 class StockRobotAdapter(gym.Env):
@@ -70,8 +71,7 @@ class StockRobotAdapter(gym.Env):
         hand, _, _ = demo_states.hand_alone(self.target, 1)  # the alpha = 1 hand: its joints, ranges, servos
         self._hand = hand
         self._hand_joints = [hand.joint(name).id for name in QPOS_NAMES]
-        lo, hi = hand.actuator_ctrlrange[[hand.actuator(f"A_{name}").id for name in QPOS_NAMES]].T
-        self._servo_lo, self._servo_span = lo, np.maximum(hi - lo, 1e-12)
+        self._servo_lo, self._servo_hi = hand.actuator_ctrlrange[[hand.actuator(f"A_{n}").id for n in QPOS_NAMES]].T
         # The alpha = 1 gripper_qpos: the hand's joints in its model's order; synchronised ones read stock joints.
         syncs = sync_specs(load_space(self.target))
         gripper = env.robots[0].gripper["right"]
@@ -117,8 +117,8 @@ class StockRobotAdapter(gym.Env):
     def _start(self, hand_qpos) -> None:
         """The frozen joints and servo targets the alpha = 1 robot's reset leaves for these 30 joints."""
         self._frozen = demo_states.clip_to_ranges(self._hand, self._hand_joints, hand_qpos)
-        ctrl = np.clip(self._frozen, self._servo_lo, self._servo_lo + self._servo_span)
-        self._targets = np.clip(2.0 * (ctrl - self._servo_lo) / self._servo_span - 1.0, -1.0, 1.0)
+        ctrl = np.clip(self._frozen, self._servo_lo, self._servo_hi)  # as the alpha = 1 reset sets its servos
+        self._targets = normalised_servo_targets(ctrl, self._servo_lo, self._servo_hi)
 
     def _observe(self, stock_obs: np.ndarray) -> np.ndarray:
         data = self.env.sim.data._data
