@@ -16,6 +16,7 @@ COMMAND_MODULES = [
     "herd_robosuite.commands.models",
     "herd_robosuite.commands.dexycb",
     "herd_robosuite.commands.learning",
+    "herd_robosuite.commands.evolve",
     "herd_robosuite.commands.reach",
 ]
 
@@ -42,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as err:
+    except (ValueError, FileNotFoundError, FileExistsError) as err:
         print(f"herd: error: {err}", file=sys.stderr)
         return 2
 

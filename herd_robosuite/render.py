@@ -14,7 +14,21 @@ from herd_robosuite.models.space import load_space
 DEFAULT_ALPHAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 
+def _hand_camera(env, model, data, distance: float = 0.6):
+    """A free camera close on the hand: aimed at its grip site, from the front and a little above."""
+    import mujoco
+
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    gripper = env.robots[0].gripper["right"]
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, gripper.important_sites["grip_site"])
+    camera.lookat[:] = data.site_xpos[site]
+    camera.distance, camera.azimuth, camera.elevation = distance, 160.0, -20.0
+    return camera
+
+
 def _render_alphas(target, alpha_vectors, groups, width, height, camera, env_name):
+    """One frame per alpha; ``camera`` None: a close-up of the hand (:func:`_hand_camera`)."""
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
 
@@ -30,7 +44,8 @@ def _render_alphas(target, alpha_vectors, groups, width, height, camera, env_nam
             set_alpha(env, a)
             env.reset()
             mujoco.mj_forward(model, data)
-            renderer.update_scene(data, camera=camera, scene_option=option)
+            view = _hand_camera(env, model, data) if camera is None else camera
+            renderer.update_scene(data, camera=view, scene_option=option)
             frames.append(renderer.render())
     env.close()
     return frames
@@ -71,3 +86,10 @@ def render_confinement(target: str, out: str, progress=(0.02, 0.05, 0.1, 0.2), w
     frames = _render_alphas(target, alphas, groups=(1, 2), width=width, height=height, camera=camera, env_name=env_name)
     return _save_strip(frames, [f"elbow_joint_range = {p:g}" for p in progress],
                        f"virtual confinement of the {target} end effector", out)
+
+
+def render_visited(target: str, alphas, titles, out: str, suptitle: str, width: int = 320, height: int = 320) -> str:
+    """The robots an evolution visited (any alpha vectors), close up on the hand, side by side."""
+    frames = _render_alphas(target, [np.asarray(a, dtype=float) for a in alphas], groups=(1,), width=width,
+                            height=height, camera=None, env_name="Lift")
+    return _save_strip(frames, list(titles), suptitle, out)

@@ -101,8 +101,18 @@ class HandTaskEnv(RobosuiteGymEnv):
         groups["grip"] = slice(start, self.env.action_dim)
         return groups
 
-    def idle_parts(self) -> IdleParts:
-        """What this robot's actions cannot move and its observations never show changing.
+    def set_alpha(self, alpha) -> None:
+        """Move the herd robot to ``alpha`` in place (``evolution.set_alpha``); the next reset starts on it."""
+        from herd_robosuite.evolution import set_alpha
+
+        if not self.env.is_herd_robot:
+            raise ValueError(f"set_alpha needs a herd robot; this env's is {type(self.env.robots[0].robot_model).__name__}")
+        alpha = np.asarray(alpha, dtype=float)
+        if not np.array_equal(alpha, self.env.herd_alpha):
+            set_alpha(self.env, alpha)
+
+    def idle_parts(self, alpha=None) -> IdleParts:
+        """What the robot at ``alpha`` (default: this env's) cannot move and never shows changing.
 
         On herd robots (:meth:`ParameterSpace.idle`): while the arm is confined, the arm's
         action (neutral 0: hold the pose) and, where the space says the weld holds the arm
@@ -114,7 +124,7 @@ class HandTaskEnv(RobosuiteGymEnv):
         if not self.env.is_herd_robot:
             return IdleParts()
         robot = self.env.robots[0]
-        idle = robot.robot_model.space.idle(robot.robot_model.alpha)
+        idle = robot.robot_model.space.idle(robot.robot_model.alpha if alpha is None else alpha)
         groups, slices = self.action_groups(), self.observable_slices()
         actions, observations = [], []
         prefix = robot.robot_model.naming_prefix

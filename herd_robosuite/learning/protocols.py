@@ -52,6 +52,19 @@ class ResettableEnv(StepEnv, Protocol):
     def reset_to_state(self, state: Any) -> tuple[np.ndarray, dict]: ...
 
 
+@runtime_checkable
+class MorphableEnv(StepEnv, Protocol):
+    """An env whose robot can be moved to another point of its evolution, in place.
+
+    The evolution needs it: one batch holds episodes on many robots near the
+    current one. The sampler calls ``set_alpha(alpha)`` (a tuple of D floats)
+    before the ``reset`` that starts an episode on that robot; it must be cheap
+    (no recompile) and leave the env exactly as one built at ``alpha``.
+    """
+
+    def set_alpha(self, alpha: tuple) -> None: ...
+
+
 #: A picklable zero-argument callable returning a fresh env. Module-level
 #: functions, ``functools.partial`` of them, and small dataclasses with
 #: ``__call__`` (see :class:`herd_robosuite.learning.envs.GymEnvFactory`) all work;

@@ -8,6 +8,7 @@ that worker ran before.
 from __future__ import annotations
 
 import numbers
+import time
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -42,6 +43,8 @@ class Episode:
     extras: dict[str, np.ndarray] = field(default_factory=dict)
     start_index: int | None = None
     start_timestep: int = 0
+    alpha: tuple | None = None
+    switch_s: float = 0.0  # seconds spent moving the env to ``alpha`` (``set_alpha``) before the episode
 
     @property
     def length(self) -> int:
@@ -70,6 +73,7 @@ class EpisodeRequest:
     random_actions: bool = False
     start_state: Any = None
     start_index: int | None = None
+    alpha: tuple | None = None  # the robot to run it on (``env.set_alpha``), None: the env's as it is
 
 
 @dataclass(frozen=True)
@@ -145,6 +149,13 @@ class EpisodeRunner:
     def run(self, request: EpisodeRequest) -> Episode:
         env_seq, action_seq = np.random.SeedSequence(request.seed).spawn(2)
         rng = np.random.default_rng(action_seq)
+        switch_start = time.perf_counter()
+        if request.alpha is not None:
+            if not callable(getattr(self.env, "set_alpha", None)):
+                raise TypeError(f"{type(self.env).__name__} has no set_alpha(alpha); episodes on other robots need it "
+                                "(see herd_robosuite.learning.protocols.MorphableEnv)")
+            self.env.set_alpha(request.alpha)  # in place, before the reset that starts the episode on it
+        switch_s = time.perf_counter() - switch_start
         obs, info = self.env.reset(seed=int(env_seq.generate_state(1)[0]))
         if request.start_state is not None:
             # gymnasium's wrappers (TimeLimit, ...) do not forward unknown methods: look inside them
@@ -188,6 +199,8 @@ class EpisodeRunner:
             successes=successes,
             extras=_collect_extras(infos),
             start_index=request.start_index,
+            alpha=request.alpha,
+            switch_s=switch_s,
         )
 
     def close(self) -> None:

@@ -276,6 +276,7 @@ class Sampler:
         deterministic: bool = False,
         random_actions: bool = False,
         episode_start: Callable[[int], tuple[int, Any]] | None = None,
+        episode_alpha: Callable[[int], Any] | None = None,
     ) -> list[Episode]:
         """Run episodes 0, 1, ... and return them in index order.
 
@@ -292,6 +293,9 @@ class Sampler:
         :param episode_start: index -> ``(start_index, state)`` for episodes that
             start from a given state (``env.reset_to_state``), e.g. from
             :meth:`~herd_robosuite.learning.curriculum.ReverseCurriculum.episode_start`.
+        :param episode_alpha: index -> the robot (alpha) episode ``index`` runs on; the worker
+            moves its env there in place (``env.set_alpha``) before the reset. None: the
+            envs' robots as they are.
         """
         if self._closed:
             raise RuntimeError("this sampler is closed (closed by the user, or after an error during sampling)")
@@ -302,7 +306,8 @@ class Sampler:
         params = None
         if not random_actions:
             params = policy if isinstance(policy, dict) else policy.actor_params()
-        plan = _Plan(n_episodes, min_steps, seed, horizon, deterministic, random_actions, episode_start)
+        plan = _Plan(n_episodes, min_steps, seed, horizon, deterministic, random_actions, episode_start,
+                     episode_alpha)
         if self.backend == "serial":
             self._runner.set_actor(params)
             while (request := plan.next_request()) is not None:
@@ -408,11 +413,13 @@ class Sampler:
 class _Plan:
     """Which episodes to run, and when enough have finished; shared by the backends."""
 
-    def __init__(self, n_episodes, min_steps, seed, horizon, deterministic, random_actions, episode_start):
+    def __init__(self, n_episodes, min_steps, seed, horizon, deterministic, random_actions, episode_start,
+                 episode_alpha=None):
         self.n_episodes, self.min_steps = int(n_episodes), (None if min_steps is None else int(min_steps))
         self.seed, self.horizon = int(seed), int(horizon)
         self.deterministic, self.random_actions = bool(deterministic), bool(random_actions)
         self.episode_start = episode_start
+        self.episode_alpha = episode_alpha
         self._seeds: list[int] = []
         self._next = 0
         self._results: dict[int, Episode] = {}
@@ -434,9 +441,12 @@ class _Plan:
         start_index, state = (None, None)
         if self.episode_start is not None:
             start_index, state = self.episode_start(index)
+        alpha = None
+        if self.episode_alpha is not None:
+            alpha = tuple(float(a) for a in np.asarray(self.episode_alpha(index), dtype=float).reshape(-1))
         return EpisodeRequest(index=index, seed=self._seed(index), horizon=self.horizon,
                               deterministic=self.deterministic, random_actions=self.random_actions,
-                              start_state=state, start_index=start_index)
+                              start_state=state, start_index=start_index, alpha=alpha)
 
     def done(self, episode: Episode) -> None:
         self._results[episode.index] = episode

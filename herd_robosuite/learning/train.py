@@ -135,6 +135,43 @@ def _call_seed(seed: int, iteration: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(iteration)]).generate_state(1, dtype=np.uint64)[0]) >> 1
 
 
+def batch_summary(episodes) -> dict:
+    """One batch's log row: its size, steps, returns, lengths and success rate (nan when unreported)."""
+    returns = np.array([ep.total_reward for ep in episodes])
+    flags = [ep.success for ep in episodes]
+    return {
+        "episodes": len(episodes),
+        "steps": int(sum(ep.length for ep in episodes)),
+        "return_mean": float(returns.mean()),
+        "return_std": float(returns.std()),
+        "return_min": float(returns.min()),
+        "return_max": float(returns.max()),
+        "length_mean": float(np.mean([ep.length for ep in episodes])),
+        "success_rate": math.nan if any(f is None for f in flags) else float(np.mean(flags)),
+    }
+
+
+def learner_state(policy: GaussianMLPPolicy, baseline: ValueBaseline) -> tuple[dict, dict]:
+    """The policy's, the value baseline's and its optimiser's tensors and metadata, for a checkpoint."""
+    tensors = {f"policy.{k}": v for k, v in policy.state_dict().items()}
+    tensors.update({f"baseline.{k}": v for k, v in baseline.state_dict().items()})
+    adam_tensors, adam_meta = baseline.optimizer_tensors()
+    tensors.update({f"baseline_adam.{k}": v for k, v in adam_tensors.items()})
+    return tensors, {"policy_config": policy.config(), "baseline_adam": adam_meta}
+
+
+def restore_learner(tensors: dict, meta: dict, policy: GaussianMLPPolicy, baseline: ValueBaseline) -> GaussianMLPPolicy:
+    """Load :func:`learner_state`'s output into ``baseline`` and a policy; returns the policy
+    (``policy`` itself, or a new one where the checkpoint's architecture differs)."""
+    if meta["policy_config"] != policy.config():
+        policy = GaussianMLPPolicy.from_config(meta["policy_config"])
+    policy.load_state_dict({k[7:]: v for k, v in tensors.items() if k.startswith("policy.")})
+    baseline.load_state_dict({k[9:]: v for k, v in tensors.items() if k.startswith("baseline.")})
+    baseline.load_optimizer_tensors(
+        {k[14:]: v for k, v in tensors.items() if k.startswith("baseline_adam.")}, meta["baseline_adam"])
+    return policy
+
+
 class Trainer:
     """Runs :class:`TrainConfig`; use :func:`train` unless you need the pieces."""
 
@@ -194,21 +231,16 @@ class Trainer:
 
     # ---------------------------------------------------------- checkpoint
     def save_checkpoint(self) -> None:
-        tensors = {f"policy.{k}": v for k, v in self.policy.state_dict().items()}
-        tensors.update({f"baseline.{k}": v for k, v in self.baseline.state_dict().items()})
-        adam_tensors, adam_meta = self.baseline.optimizer_tensors()
-        tensors.update({f"baseline_adam.{k}": v for k, v in adam_tensors.items()})
-        meta = {
+        tensors, meta = learner_state(self.policy, self.baseline)
+        meta.update({
             "kind": "checkpoint",
             "iteration": self.iteration,
             "total_steps": self.total_steps,
             "elapsed_s": self.elapsed_s,
             "config": self.config.summary(),
-            "policy_config": self.policy.config(),
-            "baseline_adam": adam_meta,
             "curriculum": None if self.curriculum is None else self.curriculum.state_dict(),
             "last_outcome": self.last_outcome,
-        }
+        })
         write_tensors(self.checkpoint_path, tensors, meta)
         save_policy(self.policy, self.run_dir / POLICY,
                     extra={"iteration": self.iteration, "total_steps": self.total_steps, "config": self.config.summary()})
@@ -221,15 +253,10 @@ class Trainer:
         if changed:
             raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
                              + ", ".join(f"{k} {saved.get(k)!r} -> {now.get(k)!r}" for k in changed))
-        if meta["policy_config"] != self.policy.config():
-            self.policy = GaussianMLPPolicy.from_config(meta["policy_config"])
-            self.npg.policy = self.policy
-        self.policy.load_state_dict({k[7:]: v for k, v in tensors.items() if k.startswith("policy.")})
+        self.policy = restore_learner(tensors, meta, self.policy, self.baseline)
+        self.npg.policy = self.policy
         if self.idle is not None:  # a no-op for runs that held them; neutral from now on for older ones
             self.idle.neutralise(self.policy)
-        self.baseline.load_state_dict({k[9:]: v for k, v in tensors.items() if k.startswith("baseline.")})
-        self.baseline.load_optimizer_tensors(
-            {k[14:]: v for k, v in tensors.items() if k.startswith("baseline_adam.")}, meta["baseline_adam"])
         if (meta["curriculum"] is None) != (self.curriculum is None):
             raise ValueError(f"cannot resume {self.checkpoint_path}: it was written "
                              f"{'without' if meta['curriculum'] is None else 'with'} a curriculum")
@@ -256,23 +283,10 @@ class Trainer:
         self.policy.update_normalizer(np.concatenate([ep.obs for ep in episodes]))
         t2 = time.perf_counter()
 
-        returns = np.array([ep.total_reward for ep in episodes])
-        flags = [ep.success for ep in episodes]
-        success_rate = math.nan if any(f is None for f in flags) else float(np.mean(flags))
-        steps = int(sum(ep.length for ep in episodes))
-        self.total_steps += steps
-        row = {
-            "iteration": self.iteration,
-            "episodes": len(episodes),
-            "steps": steps,
-            "total_steps": self.total_steps,
-            "return_mean": float(returns.mean()),
-            "return_std": float(returns.std()),
-            "return_min": float(returns.min()),
-            "return_max": float(returns.max()),
-            "length_mean": float(np.mean([ep.length for ep in episodes])),
-            "success_rate": success_rate,
-        }
+        row = {"iteration": self.iteration, **batch_summary(episodes)}
+        success_rate = row["success_rate"]
+        self.total_steps += row["steps"]
+        row["total_steps"] = self.total_steps
         if self.curriculum is not None:
             if math.isnan(success_rate):
                 raise ValueError("the reverse curriculum needs the env to report info['success'] every step")

@@ -1,0 +1,79 @@
+"""``herd evolve``: carry the expert from the hand to the target robot (:mod:`herd_robosuite.learning.evolve`)."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _evolve(args: argparse.Namespace) -> int:
+    import os
+
+    os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: the picture of the path renders offscreen
+    from herd_robosuite.cli import emit
+    from herd_robosuite.learning.evolve import PRESETS, config_from_preset, evolve, render_run
+
+    run_dir = args.run_dir or f"runs/evolve/{args.scene or 'default'}/{args.target}-{args.method}-{args.preset}-seed{args.seed}"
+    config = config_from_preset(
+        args.preset, scene=args.scene, target=args.target, method=args.method, run_dir=run_dir, seed=args.seed,
+        step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
+        jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
+        range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
+        episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
+        stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
+        workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
+    if args.preset == "quick" and not args.json:
+        print(f"herd: quick preset ({PRESETS['quick']}): a few minutes to watch the machinery work, capped at "
+              f"{config.max_steps} steps; not a result. --preset default runs the real evolution.", file=sys.stderr)
+    result = evolve(config)
+    if not args.no_render:
+        result["strip"] = render_run(config.run_dir)
+    if args.json:
+        keys = ("method", "target", "steps", "wall_s", "success_target", "success_stock", "alpha_final", "run_dir")
+        emit({key: result[key] for key in keys}, True)
+    else:
+        emit(result, False)
+    return 0
+
+
+def register(subparsers) -> None:
+    from herd_robosuite.deps import STEP_METRICS
+    from herd_robosuite.learning.evolve import JACOBIAN_MODES, METHODS, PRESETS
+    from herd_robosuite.models.space import TARGETS
+
+    ev = subparsers.add_parser(
+        "evolve", help="carry the hand's expert along a path of robots to the target robot (DEPS and baselines)",
+        description="Evolve the hand into the target robot while training the policy on every robot on the way. "
+                    "Settings default to the preset's; any option given overrides it.")
+    ev.add_argument("--scene", help="embedded scene (see `herd scenes`) or DexYCB folder (default: the default scene)")
+    ev.add_argument("--target", default="sawyer", choices=TARGETS)
+    ev.add_argument("--method", default="deps", choices=METHODS,
+                    help="deps (path search, default), linear (straight line, REvolveR), finetune (the expert "
+                         "trained on the target directly), scratch (a fresh policy on the target, reverse curriculum)")
+    ev.add_argument("--preset", default="default", choices=sorted(PRESETS),
+                    help="paper: HERD Table 3 verbatim; default: Table 3 with NPG step 0.1; quick: a few minutes")
+    ev.add_argument("--seed", type=int, default=0)
+    ev.add_argument("--step", type=float, help="evolution step xi (Table 3: 0.03)")
+    ev.add_argument("--step-metric", choices=STEP_METRICS,
+                    help="l2: steps of length xi in [0,1]^D (default); linf: every parameter by at most xi")
+    ev.add_argument("--jacobian-samples", type=int, help="robots per Jacobian estimate n (Table 3: 72)")
+    ev.add_argument("--jacobian", choices=JACOBIAN_MODES,
+                    help="every-round (default) or on-failure: only in rounds whose probe of the new robot failed")
+    ev.add_argument("--direction-weight", type=float, help="weight lambda of the straight line (Table 3: 1.0)")
+    ev.add_argument("--sample-range", type=float, help="how far ahead robots are drawn, per parameter (default 0.1)")
+    ev.add_argument("--range-shrink", type=float, help="sample range factor per passing batch (Table 3: 0.995)")
+    ev.add_argument("--success-threshold", type=float, help="success q that passes a robot (Table 3: 0.667)")
+    ev.add_argument("--goal-success", type=float, help="success required on the target robot (default 0.8)")
+    ev.add_argument("--episodes", type=int, help="episodes per NPG batch (Table 3: 12)")
+    ev.add_argument("--step-size", type=float, help="NPG normalised step (paper 1e-4, default 0.1)")
+    ev.add_argument("--eval-episodes", type=int, help="deterministic episodes of the evaluation on the target robot")
+    ev.add_argument("--stock-episodes", type=int, help="episodes on robosuite's stock robot at the end (0: skip)")
+    ev.add_argument("--max-steps", type=int, help="cap on simulation steps, probes and evaluations included")
+    ev.add_argument("--initial-policy", metavar="POLICY", help="policy to carry (default: the scene's shipped expert)")
+    ev.add_argument("--workers", type=int, default=None, help="rollout workers (default: the cores)")
+    ev.add_argument("--backend", default="process", choices=("process", "ray"))
+    ev.add_argument("--run-dir", help="checkpoint, logs and figures "
+                                      "(default runs/evolve/SCENE/TARGET-METHOD-PRESET-seedSEED)")
+    ev.add_argument("--resume", action="store_true", help="continue the run in --run-dir (after a stop or a kill)")
+    ev.add_argument("--no-render", action="store_true", help="skip the picture of the robots the run visited")
+    ev.add_argument("--json", action="store_true", help="one JSON line (and no progress bar)")
+    ev.set_defaults(func=_evolve)

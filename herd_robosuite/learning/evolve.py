@@ -1,0 +1,543 @@
+"""Hand-to-robot evolution: the expert carried along a path of robots to the target (``herd evolve``).
+
+The algorithm (HERD Algorithm 1 with supplementary D; Table 3's values are the
+``paper`` preset). State: the robot ``alpha`` in [0, 1]^D (0: the hand, 1: the
+target robot), the policy, the sample range ``r``. One round at ``alpha``:
+
+1. **Optimise near alpha.** A batch of ``episodes`` (12) episodes, each on a robot
+   drawn ahead of ``alpha`` toward the goal within ``r``
+   (:func:`herd_robosuite.deps.neighbours`), all from the demonstration's initial
+   state. If the batch's success rate reaches ``q`` (0.667) the round's policy
+   optimisation is over and ``r`` shrinks by ``range_shrink`` (0.995); otherwise
+   one NPG step is taken on the batch and another batch is drawn. The first batch
+   of a round is the probe of the new robot; a policy that passes it is not
+   updated (with all episodes successful, NPG's whitened advantages would be noise).
+2. **Jacobian** (``deps``). ``jacobian_samples`` (72) episodes on robots drawn the
+   same way (the passing batch's episodes are the first of them, so no episode is
+   paid twice), and the least-squares slope of episode *success* (0/1) against
+   their offsets from ``alpha`` (:func:`herd_robosuite.deps.fit_jacobian`).
+   Success, not return: the task's reward is the at-goal flag and episodes end on
+   success, so a return measures the same thing with more noise.
+   With ``jacobian="on-failure"`` (cheaper, its own rows in the results) it is
+   only estimated in rounds whose probe failed; other rounds keep the last
+   direction.
+3. **Direction**: ``J/|J| + lam * (goal - alpha)/|goal - alpha|`` (lam = 1), every
+   coordinate toward its goal value only (:func:`herd_robosuite.deps.direction`).
+   ``linear`` (REvolveR) uses the straight line: one scalar progress for all.
+4. **Step** ``alpha += xi * d/|d|`` with xi = 0.03, ``|.|`` the step metric:
+   ``l2`` (default: a step of length xi in [0, 1]^D, 211 rounds along the line
+   for D = 40) or ``linf`` (every parameter of the line advances by xi, 34 rounds).
+   Within one step of the goal the step lands on it.
+5. **At the goal**, batches on the target robot itself, an NPG step whenever the
+   batch falls short of ``goal_success`` (0.8); once one reaches it, the
+   deterministic policy is evaluated there (``eval_episodes``), and the run ends
+   only when that evaluation reaches 0.8 too. It is never taken from an earlier probe.
+
+Baselines run in the same loop, with the same thresholds and the same NPG:
+``finetune`` starts at the goal with the expert; ``scratch`` starts at the goal
+with a fresh policy and the expert's reverse curriculum along the
+demonstration (step 5's batches start where the curriculum says; the goal test
+applies once it starts them at the initial state). Every episode counts in
+``steps``: probes, Jacobian rollouts, training and evaluations. A run stops at
+``max_steps`` with its success on the target robot evaluated there.
+
+Every episode runs on a sampler worker whose one environment is moved between
+robots in place (``HandTaskEnv.set_alpha``, about a millisecond); nothing is
+recompiled. After every batch, an atomic checkpoint holds alpha, the sample
+range, the counters, the policy, the value baseline and its optimiser, and the
+curriculum. Every random draw derives from (seed, batch number), so a resumed
+run follows the same path as an uninterrupted one.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import time
+from dataclasses import asdict, dataclass, field, fields, replace
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from herd_robosuite import deps
+from herd_robosuite.learning.baseline import ValueBaseline
+from herd_robosuite.learning.curriculum import ReverseCurriculum
+from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+from herd_robosuite.learning.logging_utils import CsvLog, plot_learning_curve
+from herd_robosuite.learning.npg import NPG
+from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
+from herd_robosuite.learning.sampler import Sampler
+from herd_robosuite.learning.serialization import read_tensors, write_tensors
+from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, restore_learner
+
+METHODS = ("deps", "linear", "finetune", "scratch")
+JACOBIAN_MODES = ("every-round", "on-failure")
+PHASES = ("path", "goal", "done", "capped")
+CHECKPOINT = "evolution.safetensors"
+POLICY = "policy.safetensors"
+PROGRESS = "progress.csv"
+PATH = "path.csv"
+SUMMARY = "evolution.json"
+
+
+@dataclass
+class EvolveConfig:
+    """One evolution run. Defaults are the ``default`` preset (:data:`PRESETS`).
+
+    :param scene: embedded scene or DexYCB folder (None: the default scene).
+    :param target: ``"sawyer"`` or ``"jaco"``.
+    :param method: ``deps``, ``linear``, ``finetune`` or ``scratch`` (module docstring).
+    :param step: xi, the evolution step (Table 3: 0.03), in ``step_metric``.
+    :param step_metric: ``"l2"`` or ``"linf"`` (:mod:`herd_robosuite.deps`).
+    :param jacobian_samples: n, robots per Jacobian (Table 3: 72).
+    :param jacobian: ``"every-round"`` or ``"on-failure"`` (only after a failed probe).
+    :param direction_weight: lam, the weight of the straight line (Table 3: 1.0).
+    :param sample_range: r at the start: how far ahead (per coordinate) robots are drawn.
+    :param range_shrink: lam_1 (Table 3: 0.995), r's factor per batch that reaches ``success_threshold``.
+    :param success_threshold: q (Table 3: 0.667).
+    :param goal_success: success required on the target robot (0.8).
+    :param episodes: episodes per NPG batch (Table 3: 12).
+    :param horizon: steps per episode (Table 3: 200).
+    :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
+    :param eval_episodes: deterministic episodes of the evaluation on the target robot.
+    :param stock_episodes: episodes of the evaluation on robosuite's stock robot (0: none).
+    :param max_steps: the cap on simulation steps, everything counted.
+    :param initial_policy: the policy to carry (None: the scene's shipped expert; unused by ``scratch``).
+    """
+
+    scene: str | None = None
+    target: str = "sawyer"
+    method: str = "deps"
+    run_dir: str = "runs/evolve"
+    preset: str = "default"
+    seed: int = 0
+    step: float = 0.03
+    step_metric: str = "l2"
+    jacobian_samples: int = 72
+    jacobian: str = "every-round"
+    direction_weight: float = 1.0
+    sample_range: float = 0.1
+    range_shrink: float = 0.995
+    success_threshold: float = 0.667
+    goal_success: float = 0.8
+    episodes: int = 12
+    horizon: int = 200
+    step_size: float = 0.1
+    gamma: float = 0.995
+    gae_lambda: float = 0.97
+    eval_episodes: int = 12
+    stock_episodes: int = 50
+    max_steps: int = 3_000_000
+    initial_policy: str | None = None
+    workers: int | None = None
+    backend: str = "process"
+    resume: bool = False
+    progress: bool = True
+
+    def __post_init__(self):
+        checks = [
+            (self.method in METHODS, f"method must be one of {METHODS}, got {self.method!r}"),
+            (self.step_metric in deps.STEP_METRICS, f"step_metric must be one of {deps.STEP_METRICS}, got {self.step_metric!r}"),
+            (self.jacobian in JACOBIAN_MODES, f"jacobian must be one of {JACOBIAN_MODES}, got {self.jacobian!r}"),
+            (self.step > 0, f"the step must be > 0, got {self.step}"),
+            (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
+            (0 < self.range_shrink <= 1, f"range_shrink must lie in (0, 1], got {self.range_shrink}"),
+            (0 < self.success_threshold <= 1 and 0 < self.goal_success <= 1, "success thresholds must lie in (0, 1]"),
+            (self.jacobian_samples >= self.episodes >= 1,
+             f"need jacobian_samples >= episodes >= 1, got {self.jacobian_samples} and {self.episodes}"),
+            (self.eval_episodes >= 1 and self.stock_episodes >= 0 and self.max_steps >= 1,
+             "need eval_episodes >= 1, stock_episodes >= 0 and max_steps >= 1"),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(message)
+
+    # Settings a resumed run must share with its checkpoint (the others may change, e.g. workers).
+    PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
+                 "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
+                 "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy")
+
+    def summary(self) -> dict:
+        return {spec.name: getattr(self, spec.name) for spec in fields(self)}
+
+
+#: Named settings. ``paper``: HERD Table 3 verbatim. ``default``: Table 3 with the
+#: experts' NPG step (0.1; 1e-4 barely moves a policy that must relearn a grasp).
+#: ``quick``: a few minutes on two cores, to see the machinery work (n = 12,
+#: xi = 0.2 and a step cap), not a result.
+PRESETS = {
+    "paper": dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
+                  success_threshold=0.667, episodes=12, horizon=200, step_size=1e-4),
+    "default": dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
+                    success_threshold=0.667, episodes=12, horizon=200, step_size=0.1),
+    "quick": dict(step=0.2, step_metric="l2", jacobian_samples=12, direction_weight=1.0, range_shrink=0.995,
+                  success_threshold=0.667, episodes=12, horizon=200, step_size=0.1, eval_episodes=2,
+                  stock_episodes=2, max_steps=30_000),
+}
+
+
+def config_from_preset(preset: str = "default", **overrides) -> EvolveConfig:
+    """An :class:`EvolveConfig` of ``preset``'s values, then ``overrides`` (None values ignored)."""
+    if preset not in PRESETS:
+        raise ValueError(f"unknown preset {preset!r}; expected one of {sorted(PRESETS)}")
+    values = dict(PRESETS[preset], preset=preset)
+    values.update({k: v for k, v in overrides.items() if v is not None})
+    return EvolveConfig(**values)
+
+
+@dataclass
+class EvolveState:
+    """What a checkpoint records besides the tensors (plain JSON)."""
+
+    phase: str
+    alpha: list
+    sample_range: float
+    round: int = 0
+    batch: int = 0            # batches drawn so far: the seed of each draw
+    steps: int = 0            # simulation steps spent, everything counted
+    updates: int = 0          # NPG steps taken
+    wall_s: float = 0.0
+    probing: bool = True      # the next batch is the first of its round (the new robot's probe)
+    round_failed: bool = False
+    jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
+    success_target: float | None = None
+    path: list = field(default_factory=list)
+    timings: dict = field(default_factory=lambda: {"sample_s": 0.0, "update_s": 0.0, "switch_s": 0.0})
+
+
+class Evolution:
+    """Runs :class:`EvolveConfig`; use :func:`evolve` unless you need the pieces."""
+
+    def __init__(self, config: EvolveConfig):
+        self.config = config
+        self.run_dir = Path(config.run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.checkpoint_path = self.run_dir / CHECKPOINT
+        if self.checkpoint_path.exists() and not config.resume:
+            raise FileExistsError(f"{self.checkpoint_path} exists: pass --resume to continue that run, "
+                                  "or choose another run folder")
+        from herd_robosuite.models.space import load_space
+        from herd_robosuite.tasks.scenes import get_scene
+
+        self.space = load_space(config.target)
+        self.goal = np.ones(self.space.dim)
+        self.scene = config.scene or _default_scene()
+        self.n_frames = get_scene(self.scene).load_states("retargeted").num_frames
+        self.factory = HandTaskFactory(scene=self.scene, robot=HERD, target=config.target,
+                                       alpha=tuple(0.0 for _ in range(self.space.dim)))
+
+    # ------------------------------------------------------------ building
+    def _initial_policy(self, description) -> GaussianMLPPolicy:
+        cfg = self.config
+        if cfg.method == "scratch":
+            from herd_robosuite.expert import MIN_LOG_STD, exploration_log_std
+
+            log_std = exploration_log_std(replace(self.factory, alpha=tuple(self.goal)))
+            return GaussianMLPPolicy(description.obs_dim, description.act_dim, hidden_sizes=(32, 32),
+                                     init_log_std=log_std, min_log_std=MIN_LOG_STD,
+                                     observation_layout=description.observation_layout,
+                                     action_layout=description.action_layout, seed=cfg.seed)
+        path = cfg.initial_policy
+        if path is None:
+            from herd_robosuite.expert import shipped_expert
+
+            found = shipped_expert(self.scene, cfg.target)
+            if found is None:
+                raise FileNotFoundError(f"scene {self.scene!r} has no shipped expert for target {cfg.target!r}; "
+                                        "pass an initial policy (herd train-expert makes one)")
+            path = str(found)
+        policy = load_policy(path)
+        if (policy.obs_dim, policy.act_dim) != (description.obs_dim, description.act_dim):
+            raise ValueError(f"{path} maps {policy.obs_dim} observations to {policy.act_dim} actions; the "
+                             f"{cfg.target} robot has {description.obs_dim} and {description.act_dim}")
+        return policy
+
+    def _build(self) -> None:
+        cfg = self.config
+        torch.manual_seed(cfg.seed)
+        self.sampler = Sampler(self.factory, n_workers=cfg.workers, backend=cfg.backend)
+        description = self.sampler.description
+        self.layout_env = self.factory()  # answers which parts idle on a robot (layout only, never stepped)
+        self.policy = self._initial_policy(description)
+        self.baseline = ValueBaseline(description.obs_dim, hidden_sizes=(32, 32), time_features=3,
+                                      time_scale=float(cfg.horizon), seed=cfg.seed + 1)
+        self.npg = NPG(self.policy, self.baseline, step_size=cfg.step_size, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda)
+        self.curriculum = None
+        if cfg.method == "scratch":
+            from herd_robosuite.expert import curriculum_settings
+
+            self.curriculum = ReverseCurriculum(n_states=self.n_frames, seed=cfg.seed,
+                                                **curriculum_settings("reverse", self.n_frames))
+        start_at_goal = cfg.method in ("finetune", "scratch")
+        self.state = EvolveState(phase="goal" if start_at_goal else "path",
+                                 alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
+                                 sample_range=cfg.sample_range)
+        self._idle_for = None
+
+    # ---------------------------------------------------------- checkpoint
+    def save_checkpoint(self) -> None:
+        tensors, meta = learner_state(self.policy, self.baseline)
+        meta.update(kind="evolution-checkpoint", config=self.config.summary(), state=asdict(self.state),
+                    curriculum=None if self.curriculum is None else self.curriculum.state_dict())
+        write_tensors(self.checkpoint_path, tensors, meta)
+        save_policy(self.policy, self.run_dir / POLICY,
+                    extra={"evolution": {"method": self.config.method, "target": self.config.target,
+                                         "alpha": self.state.alpha, "round": self.state.round,
+                                         "steps": self.state.steps}})
+
+    def load_checkpoint(self) -> None:
+        tensors, meta = read_tensors(self.checkpoint_path, kind="evolution-checkpoint")
+        saved, now = meta["config"], self.config.summary()
+        changed = [k for k in EvolveConfig.PATH_KEYS if saved.get(k) != now.get(k)]
+        if changed:
+            raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
+                             + ", ".join(f"{k} {saved.get(k)!r} -> {now.get(k)!r}" for k in changed))
+        self.policy = restore_learner(tensors, meta, self.policy, self.baseline)
+        self.npg.policy = self.policy
+        self.state = EvolveState(**meta["state"])
+        if self.curriculum is not None:
+            self.curriculum.load_state_dict(meta["curriculum"])
+
+    # ------------------------------------------------------------- batches
+    def _hold_idle(self, alpha_far: np.ndarray) -> None:
+        """Hold the weights of what idles on every robot of the batch (the one farthest ahead decides)."""
+        idle = self.space.idle(alpha_far)
+        key = (idle["arm"], idle["grip"])
+        if key == self._idle_for:
+            return
+        parts = self.layout_env.idle_parts(alpha_far)
+        if parts and self.state.batch == 0:
+            parts.neutralise(self.policy)  # a no-op for the shipped experts, which are neutral
+        self.npg.parameter_mask = parts.parameter_mask(self.policy) if parts else None
+        self._idle_for = key
+
+    def _sample(self, robots: np.ndarray, seed: int, deterministic: bool = False, curriculum: bool = False):
+        """One episode per row of ``robots`` (from the demonstration's initial state, or the curriculum's)."""
+        start = time.perf_counter()
+        if curriculum:
+            episode_start = self.curriculum.episode_start(list(range(self.n_frames)), seed)
+        else:
+            episode_start = lambda index: (0, 0)  # noqa: E731  (the demonstration's initial state)
+        episodes = self.sampler.sample(self.policy, n_episodes=len(robots), seed=seed, horizon=self.config.horizon,
+                                       deterministic=deterministic, episode_start=episode_start,
+                                       episode_alpha=lambda index: robots[index])
+        self.state.timings["sample_s"] += time.perf_counter() - start
+        self.state.timings["switch_s"] += sum(ep.switch_s for ep in episodes)
+        self.state.steps += sum(ep.length for ep in episodes)
+        return episodes
+
+    def _update(self, episodes, seed: int) -> dict:
+        start = time.perf_counter()
+        stats = self.npg.update(episodes, fvp_rng=np.random.default_rng(seed))
+        self.policy.update_normalizer(np.concatenate([ep.obs for ep in episodes]))
+        self.state.timings["update_s"] += time.perf_counter() - start
+        self.state.updates += 1
+        return stats
+
+    def _neighbours(self, count: int, seed: int, stream: int) -> np.ndarray:
+        rng = np.random.default_rng([self.config.seed, seed % (2**63), stream])
+        return deps.neighbours(self.state.alpha, self.goal, self.state.sample_range, count, rng)
+
+    def _path_batch(self, seed: int) -> dict:
+        """One batch of step 1; on success, steps 2-4 (see the module docstring)."""
+        cfg, st = self.config, self.state
+        alpha = np.asarray(st.alpha)
+        robots = self._neighbours(cfg.episodes, seed, stream=1)
+        self._hold_idle(_farthest(alpha, self.goal, st.sample_range))
+        episodes = self._sample(robots, seed)
+        row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
+        success = row["success_rate"]
+        if success < cfg.success_threshold:
+            row.update(self._update(episodes, seed))
+            st.round_failed = st.round_failed or st.probing
+            st.probing = False
+            return row
+        st.sample_range *= cfg.range_shrink
+        jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
+        if cfg.method == "deps" and (cfg.jacobian == "every-round" or st.round_failed or jacobian is None):
+            extra = self._neighbours(cfg.jacobian_samples - cfg.episodes, seed, stream=2)
+            more = self._sample(extra, seed + 1) if len(extra) else []
+            offsets = np.vstack([robots, extra]) - alpha
+            signal = np.array([float(ep.success) for ep in list(episodes) + list(more)])
+            jacobian, _ = deps.fit_jacobian(offsets, signal)
+            row["kind"] = "probe+jacobian" if st.probing else "train+jacobian"
+            row["jacobian_success"] = float(signal.mean())
+            row["jacobian_norm"] = float(np.linalg.norm(jacobian))
+        heading = deps.direction(alpha, self.goal, jacobian, cfg.direction_weight)
+        nxt = deps.step(alpha, self.goal, heading, cfg.step, cfg.step_metric)
+        st.path.append({"round": st.round, "success": success, "steps": st.steps, "wall_s": st.wall_s,
+                        "failed_probe": bool(st.round_failed), "alpha": [float(a) for a in alpha]})
+        st.alpha = [float(a) for a in nxt]
+        st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
+        st.round += 1
+        st.probing, st.round_failed = True, False
+        if np.array_equal(nxt, self.goal):
+            st.phase = "goal"
+        return row
+
+    def _goal_batch(self, seed: int) -> dict:
+        """One batch of step 5 on the target robot; the run ends once the evaluation there reaches ``goal_success``."""
+        cfg, st = self.config, self.state
+        self._hold_idle(self.goal)
+        robots = np.tile(self.goal, (cfg.episodes, 1))
+        curriculum = self.curriculum is not None
+        episodes = self._sample(robots, seed, curriculum=curriculum)
+        row = {"kind": "goal", **batch_summary(episodes)}
+        success = row["success_rate"]
+        at_start = not curriculum or self.curriculum.at_initial_state
+        if curriculum:
+            row["curriculum_index"] = self.curriculum.start_index
+            self.curriculum.update(success, st.batch)
+        if at_start and success >= cfg.goal_success:
+            row["evaluation"] = st.success_target = self._evaluate_goal(seed)
+            if st.success_target >= cfg.goal_success:
+                st.path.append({"round": st.round, "success": st.success_target, "steps": st.steps,
+                                "wall_s": st.wall_s, "failed_probe": False, "alpha": list(st.alpha)})
+                st.phase = "done"
+                return row
+        row.update(self._update(episodes, seed))
+        return row
+
+    def _evaluate_goal(self, seed: int) -> float:
+        """Deterministic success on the target robot itself, from the demonstration's initial state."""
+        robots = np.tile(self.goal, (self.config.eval_episodes, 1))
+        episodes = self._sample(robots, seed + 2, deterministic=True)
+        return float(np.mean([ep.success for ep in episodes]))
+
+    # ---------------------------------------------------------------- loop
+    def run(self) -> dict:
+        from tqdm.auto import tqdm
+
+        cfg = self.config
+        self._build()
+        try:
+            if cfg.resume and self.checkpoint_path.exists():
+                self.load_checkpoint()
+            log = CsvLog(self.run_dir / PROGRESS, keep_iterations_below=self.state.batch)
+            bar = tqdm(total=None, disable=not cfg.progress, unit="batch", desc=f"evolve {cfg.method}",
+                       dynamic_ncols=True, initial=self.state.batch)
+            try:
+                while self.state.phase in ("path", "goal"):
+                    if self.state.steps >= cfg.max_steps:
+                        self.state.phase = "capped"
+                        break
+                    start = time.perf_counter()
+                    st = self.state
+                    seed = _call_seed(cfg.seed, st.batch)
+                    row = self._path_batch(seed) if st.phase == "path" else self._goal_batch(seed)
+                    row.update(iteration=st.batch, round=st.round, phase=st.phase, steps_total=st.steps,
+                               distance=float(np.linalg.norm(self.goal - np.asarray(st.alpha))),
+                               sample_range=st.sample_range)
+                    st.batch += 1
+                    st.wall_s += time.perf_counter() - start
+                    row["wall_s"] = st.wall_s
+                    log.write({"iteration": row.pop("iteration"), **row})
+                    self.save_checkpoint()
+                    _write_path(self.run_dir / PATH, st.path, self.space.names)
+                    bar.set_postfix({"round": st.round, "|goal-a|": f"{row['distance']:.3f}",
+                                     "success": f"{row['success_rate']:.2f}", "steps": st.steps})
+                    bar.update(1)
+            finally:
+                bar.close()
+            if self.state.phase == "capped" and self.state.success_target is None:
+                start = time.perf_counter()
+                self.state.success_target = self._evaluate_goal(_call_seed(cfg.seed, self.state.batch))
+                self.state.wall_s += time.perf_counter() - start
+                self.save_checkpoint()
+            result = self._summary()
+        finally:
+            self.sampler.close()
+            self.layout_env.close()
+        self._figures()
+        return result
+
+    def _summary(self) -> dict:
+        cfg, st = self.config, self.state
+        measured = st.timings["sample_s"] + st.timings["update_s"]
+        out = {
+            "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
+            "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
+            "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
+            "npg_updates": st.updates, "success_target": st.success_target,
+            "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
+            "policy": str(self.run_dir / POLICY),
+            # Main-process time outside sampling and NPG (checkpoints, the Jacobian's fit, bookkeeping),
+            # and the workers' time moving their envs between robots, as fractions of the wall time.
+            "overhead_fraction": None if st.wall_s <= 0 else round(1.0 - measured / st.wall_s, 4),
+            "switch_fraction": None if st.wall_s <= 0 else round(st.timings["switch_s"] / (self.sampler.n_workers * st.wall_s), 5),
+            "success_stock": None,
+        }
+        if cfg.stock_episodes and st.phase in ("done", "capped"):
+            from herd_robosuite.expert import evaluate
+
+            stock = evaluate(self.scene, str(self.run_dir / POLICY), robot=cfg.target.capitalize(),
+                             target=cfg.target, episodes=cfg.stock_episodes, workers=cfg.workers)
+            out["success_stock"] = stock["success"]
+        tmp = self.run_dir / (SUMMARY + ".tmp")
+        tmp.write_text(json.dumps(out, indent=2) + "\n")
+        os.replace(tmp, self.run_dir / SUMMARY)
+        return out
+
+    def _figures(self) -> None:
+        from herd_robosuite.learning.evolve_figures import plot_path
+
+        if (self.run_dir / PROGRESS).exists():
+            plot_learning_curve(self.run_dir / PROGRESS, self.run_dir / "learning_curve.png",
+                                title=f"{self.config.method} → {self.config.target}")
+        if self.state.path:
+            plot_path(self.state.path, self.space, self.run_dir / "path.png",
+                      title=f"{self.config.method} path → {self.config.target}")
+
+
+def _default_scene() -> str:
+    from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE
+
+    return DEFAULT_SCENE
+
+
+def _farthest(alpha: np.ndarray, goal: np.ndarray, sample_range: float) -> np.ndarray:
+    """The corner of the sampling box farthest ahead: which parts idle on every robot of a batch."""
+    return np.clip(alpha + sample_range * np.sign(goal - alpha), np.minimum(alpha, goal), np.maximum(alpha, goal))
+
+
+def _write_path(path: Path, rows: list, names: list[str]) -> None:
+    """The alpha path, one row per round (alpha, the success that passed it, the steps spent so far); atomic."""
+    tmp = path.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["round", "success", "steps", "wall_s", "failed_probe"] + list(names))
+        for row in rows:
+            writer.writerow([row["round"], row["success"], row["steps"], round(row["wall_s"], 2),
+                             int(row["failed_probe"])] + [f"{a:.6f}" for a in row["alpha"]])
+    os.replace(tmp, path)
+
+
+def render_run(run_dir) -> str | None:
+    """The strip of robots a finished run visited (``visited.png``); None, with a warning, where rendering fails.
+
+    Rendering needs an OpenGL context (``MUJOCO_GL=egl`` on machines without a display);
+    a run's results never depend on it.
+    """
+    import warnings
+
+    from herd_robosuite.learning.evolve_figures import render_path
+
+    run_dir = Path(run_dir)
+    _, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")
+    rows, config = meta["state"]["path"], meta["config"]
+    if not rows:
+        return None
+    try:
+        return str(render_path(rows, config["target"], run_dir / "visited.png",
+                               title=f"{config['method']}: robots visited on the way to {config['target']}"))
+    except Exception as err:  # an OpenGL context is the usual culprit; the run's results are already saved
+        warnings.warn(f"could not render the visited robots ({type(err).__name__}: {err}); "
+                      "set MUJOCO_GL=egl on a machine without a display")
+        return None
+
+
+def evolve(config: EvolveConfig) -> dict:
+    """Run an evolution as ``config`` says; returns :meth:`Evolution._summary`'s dict."""
+    return Evolution(config).run()

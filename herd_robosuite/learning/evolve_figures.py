@@ -1,0 +1,50 @@
+"""Pictures of an evolution run: the path per parameter group, and the robots it visited."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+
+def plot_path(rows: list, space, out, title: str = "") -> Path:
+    """Mean alpha of each parameter group against the round (the straight line moves all of them together)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    alphas = np.array([row["alpha"] for row in rows])
+    rounds = np.array([row["round"] for row in rows])
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4))
+    for name, idx in space.parameter_groups().items():
+        ax.plot(rounds, alphas[:, idx].mean(axis=1), label=name, lw=1.4)
+    ax.plot(rounds, alphas.mean(axis=1), "k--", lw=1, label="mean of all")
+    ax.set_xlabel("round")
+    ax.set_ylabel("alpha (group mean)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title("path per parameter group")
+    steps = np.array([row["steps"] for row in rows])
+    bx.plot(steps, np.linalg.norm(1.0 - alphas, axis=1), lw=1.4)
+    failed = np.array([bool(row["failed_probe"]) for row in rows])
+    bx.plot(steps[failed], np.linalg.norm(1.0 - alphas[failed], axis=1), "rx", label="probe failed: trained")
+    bx.set_xlabel("simulation steps")
+    bx.set_ylabel("|goal - alpha|")
+    bx.legend(fontsize=8)
+    bx.set_title("distance to the target robot")
+    fig.suptitle(title)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def render_path(rows: list, target: str, out, count: int = 5, title: str = "") -> Path:
+    """``count`` robots of the path, evenly spaced in rounds from first to last, close up on the hand."""
+    from herd_robosuite.render import render_visited
+
+    picks = sorted(set(np.linspace(0, len(rows) - 1, num=min(count, len(rows))).round().astype(int)))
+    chosen = [rows[i] for i in picks]
+    titles = [f"round {row['round']}\n|1-α| = {np.linalg.norm(1 - np.asarray(row['alpha'])):.2f}" for row in chosen]
+    return Path(render_visited(target, [row["alpha"] for row in chosen], titles, str(out), title))
