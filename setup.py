@@ -51,7 +51,7 @@ setup(
         "matplotlib>=3.7",
     ],
     extras_require={
-        "test": ["pytest>=7"],
+        "test": ["pytest>=7", "ray>=2.9"],  # the Ray backend is tested, not skipped
         "ray": ["ray>=2.9"],
     },
     entry_points={"console_scripts": ["herd=herd_robosuite.cli:main"]},

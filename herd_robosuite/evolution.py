@@ -56,6 +56,10 @@ def make_env(env_name: str = "Lift", target: str = "sawyer", alpha=0.0, **kwargs
         env = robosuite.make(env_name, robots=ROBOTS[target], **options)
     env.herd_target = target
     env.herd_alpha = alpha
+    # Once more in place: the compiled model then takes alpha's values through the same
+    # writer as every later move (its frame flags included), so a rebuild equals a move exactly.
+    set_alpha(env, alpha)
+    env.sim.forward()  # the same values, now through the general frame path
     return env
 
 
@@ -115,6 +119,17 @@ class _Writer:
             targets += [row * width + c for c in cols]
             sources += [start + i for i in range(len(cols))]
         self.scatter = [(f, np.array(t), np.array(src)) for f, (t, src) in scatter.items()]
+        # The compiler marks a geom, site or body inertia whose frame coincides with its body's
+        # (``*_sameframe``) and MuJoCo then skips its own pos/quat: right at the alpha it was
+        # compiled at, wrong once alpha moves them. Every frame alpha moves uses the general path.
+        self.sameframe = []
+        for field_name, frame_fields in (("geom_sameframe", ("geom_pos", "geom_quat")),
+                                         ("site_sameframe", ("site_pos",)),
+                                         ("body_sameframe", ("body_ipos", "body_iquat"))):
+            rows = sorted({int(t) // getattr(model, f).shape[1] for f, tt, _ in self.scatter if f in frame_fields
+                           for t in tt})
+            if rows:
+                self.sameframe.append((field_name, np.array(rows)))
         self.sized_geoms = sorted({t // 3 for f, tt, _ in self.scatter if f == "geom_size" for t in tt})
         contact_rows = [mujoco.mj_name2id(model, _OBJ["geom"], gp + g) for g in self.table.contact["geoms"]]
         self.contact_rows = np.array(contact_rows)
@@ -146,6 +161,8 @@ class _Writer:
         flat = np.concatenate([values["lerp"], values["slerp"].ravel(), values["zto"].ravel(), values["halfnorm"]])
         for field_name, targets, sources in self.scatter:
             getattr(model, field_name).reshape(-1)[targets] = flat[sources]
+        for field_name, rows in self.sameframe:
+            getattr(model, field_name)[rows] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
         model.geom_contype[self.contact_rows] = np.where(values["contact"] > 0.5, CONTYPE_ON, CONTYPE_OFF)
         model.geom_conaffinity[self.contact_rows] = 0
         model.pair_margin[self.pair_rows] = values["pair_margin"]

@@ -63,7 +63,7 @@ class ValueBaseline(nn.Module):
         self._shuffle = np.random.default_rng(seed)
 
     def features(self, obs: np.ndarray, timesteps: np.ndarray) -> torch.Tensor:
-        obs = torch.as_tensor(np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_dim))
+        obs = torch.from_numpy(np.array(obs, dtype=np.float64).reshape(-1, self.obs_dim))  # a copy: Ray's arrays are read-only
         norm = torch.clamp((obs - self.obs_mean) / torch.sqrt(self.obs_var + 1e-8), -self.obs_clip, self.obs_clip)
         t = torch.as_tensor(np.asarray(timesteps, dtype=np.float64).reshape(-1, 1)) / self.time_scale
         powers = [t**k for k in range(1, self.time_features + 1)]

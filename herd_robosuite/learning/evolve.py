@@ -416,6 +416,9 @@ class Evolution:
             if cfg.resume and self.checkpoint_path.exists():
                 self.load_checkpoint()
             log = CsvLog(self.run_dir / PROGRESS, keep_iterations_below=self.state.batch)
+            from torch.utils.tensorboard import SummaryWriter
+
+            writer = SummaryWriter(str(self.run_dir / "tensorboard"), purge_step=self.state.batch or None)
             bar = tqdm(total=None, disable=not cfg.progress, unit="batch", desc=f"evolve {cfg.method}",
                        dynamic_ncols=True, initial=self.state.batch)
             try:
@@ -434,6 +437,10 @@ class Evolution:
                     st.wall_s += time.perf_counter() - start
                     row["wall_s"] = st.wall_s
                     log.write({"iteration": row.pop("iteration"), **row})
+                    for key, value in row.items():
+                        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
+                            writer.add_scalar(f"evolve/{key}", value, st.batch - 1)
+                    writer.flush()
                     self.save_checkpoint()
                     _write_path(self.run_dir / PATH, st.path, self.space.names)
                     bar.set_postfix({"round": st.round, "|goal-a|": f"{row['distance']:.3f}",
@@ -441,6 +448,7 @@ class Evolution:
                     bar.update(1)
             finally:
                 bar.close()
+                writer.close()
             if self.state.phase == "capped" and self.state.success_target is None:
                 start = time.perf_counter()
                 self.state.success_target = self._evaluate_goal(_call_seed(cfg.seed, self.state.batch))

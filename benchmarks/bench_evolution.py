@@ -1,0 +1,110 @@
+"""The evolution table: steps and wall time to success >= 0.8 on the target robot, and success on the stock robot.
+
+One row per (method, target, seed, preset, Jacobian mode) in
+``benchmarks/results/evolution.json`` (and ``evolution.md``, the same as a
+table), written as each cell finishes. Cells run one after another, each with
+``herd evolve`` settings; a cell whose run folder holds a checkpoint resumes it,
+so the script can be stopped and started again at any time::
+
+    python benchmarks/bench_evolution.py --cell sawyer:linear --cell sawyer:deps:on-failure \
+        --preset default --max-steps 600000 --workers 2
+
+The run folders live under ``benchmarks/results/evolution_runs/`` so that a long
+run's latest checkpoint (a few hundred kB) can be committed and resumed on
+another machine. Time nothing else on the machine while this runs.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shlex
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+RUNS = RESULTS / "evolution_runs"
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "max_steps", "status", "steps",
+            "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
+            "switch_fraction", "command")
+
+
+def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str) -> str:
+    parts = [target, method] + ([jacobian] if method == "deps" else []) + [preset, metric, f"seed{seed}"]
+    return "-".join(parts)
+
+
+def parse_cell(text: str) -> tuple[str, str, str | None]:
+    """``TARGET:METHOD[:JACOBIAN]``, e.g. ``sawyer:deps:on-failure``."""
+    parts = text.split(":")
+    if len(parts) not in (2, 3):
+        raise SystemExit(f"bench_evolution: error: a cell is TARGET:METHOD[:JACOBIAN], got {text!r}")
+    target, method = parts[:2]
+    jacobian = parts[2] if len(parts) == 3 else ("every-round" if method == "deps" else None)
+    return target, method, jacobian
+
+
+def write_tables(rows: list[dict]) -> None:
+    rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r["seed"]))
+    tmp = RESULTS / "evolution.json.tmp"
+    tmp.write_text(json.dumps(rows, indent=2) + "\n")
+    os.replace(tmp, RESULTS / "evolution.json")
+    lines = ["# Hand-to-robot evolution (default scene)", "",
+             "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
+             "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
+             "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first.", "",
+             "| target | method | jacobian | preset | metric | seed | status | steps | wall (min) | rounds | "
+             "success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
+                     f"{r['seed']} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
+                     f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
+    lines += ["", "Commands: each row's `command` in evolution.json."]
+    (RESULTS / "evolution.md").write_text("\n".join(lines) + "\n")
+
+
+def main() -> int:
+    from herd_robosuite.learning.evolve import config_from_preset, evolve, render_run
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cell", action="append", required=True, help="TARGET:METHOD[:JACOBIAN] (repeatable)")
+    parser.add_argument("--preset", default="default")
+    parser.add_argument("--step-metric", default=None, choices=("l2", "linf"))
+    parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
+    parser.add_argument("--max-steps", type=int, default=600_000)
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args()
+    existing = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
+    for text in args.cell:
+        target, method, jacobian = parse_cell(text)
+        for seed in args.seed or [0]:
+            config = config_from_preset(args.preset, target=target, method=method, seed=seed,
+                                        jacobian=jacobian, step_metric=args.step_metric, max_steps=args.max_steps,
+                                        workers=args.workers, progress=True, run_dir="unused")
+            name = cell_name(target, method, jacobian if method == "deps" else None, args.preset, seed,
+                             config.step_metric)
+            run_dir = RUNS / name
+            config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
+            print(f"== {name} ({'resuming' if config.resume else 'new'})", flush=True)
+            result = evolve(config)
+            render_run(run_dir)
+            command = (f"herd evolve --target {target} --method {method} --preset {args.preset} --seed {seed} "
+                       f"--max-steps {args.max_steps} --workers {args.workers}"
+                       + (f" --jacobian {jacobian}" if method == "deps" else "")
+                       + (f" --step-metric {args.step_metric}" if args.step_metric else ""))
+            row = {key: result.get(key) for key in ROW_KEYS}
+            row.update(max_steps=args.max_steps, command=command,
+                       bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+            same = lambda r: all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
+                                                             "step_metric"))
+            existing = [r for r in existing if not same(r)] + [row]
+            write_tables(existing)
+            print(json.dumps(row), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""The evolution loop (herd evolve): real robots, real NPG, short runs.
+
+One uninterrupted quick run is shared: it is the reference the killed-and-resumed
+run and the Ray run must reproduce exactly (same seed: the same episodes, the same
+updates, the same path).
+"""
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from herd_robosuite.learning.evolve import CHECKPOINT, PROGRESS, config_from_preset, evolve
+from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+
+CAP = 2500  # steps: a passed probe (one step of alpha) and one failed probe (one NPG update)
+
+
+def _quick(run_dir, **overrides):
+    options = dict(run_dir=str(run_dir), max_steps=CAP, workers=2, stock_episodes=0, progress=False)
+    options.update(overrides)
+    return config_from_preset("quick", **options)
+
+
+def _path(run_dir):
+    with open(Path(run_dir) / "path.csv", newline="") as handle:
+        return [[float(v) for v in row[5:]] for row in list(csv.reader(handle))[1:]]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("evolve") / "reference"
+    return run_dir, evolve(_quick(run_dir))
+
+
+def test_in_place_robot_switch_equals_a_fresh_env():
+    """The sampler moves one env between robots: the episode must be the one a fresh env at that alpha runs."""
+    rng = np.random.default_rng(4)
+    alpha = tuple(rng.uniform(0, 0.3, 40))
+    moved = HandTaskFactory(robot=HERD, target="sawyer", alpha=tuple([0.0] * 40))()
+    fresh = HandTaskFactory(robot=HERD, target="sawyer", alpha=alpha)()
+    moved.set_alpha(np.full(40, 0.7))  # somewhere else first
+    moved.set_alpha(alpha)
+    runs = []
+    for env in (moved, fresh):
+        env.reset(seed=0)
+        obs, _ = env.reset_to_state(0)
+        actions = np.random.default_rng(5).uniform(-1, 1, (30, env.action_space.shape[0]))
+        trace = [obs] + [env.step(a)[0] for a in actions]
+        runs.append(np.array(trace))
+        env.close()
+    assert np.abs(runs[0] - runs[1]).max() <= 1e-8
+
+
+def test_a_short_evolution_moves_alpha_and_passes_each_robot_at_q(reference):
+    run_dir, result = reference
+    assert result["status"] == "capped" and result["rounds"] >= 1
+    path = np.array(_path(run_dir))
+    assert np.all(np.diff(path, axis=0) >= 0)  # only toward the goal
+    final = np.array(result["alpha_final"])
+    assert np.all(final >= path[-1]) and final.sum() > 0
+    with open(run_dir / "path.csv", newline="") as handle:
+        successes = [float(row["success"]) for row in csv.DictReader(handle)]
+    assert all(s >= 0.667 for s in successes)
+    with open(run_dir / PROGRESS, newline="") as handle:
+        kinds = [row["kind"] for row in csv.DictReader(handle)]
+    assert kinds[0].startswith("probe") and "probe" in kinds[1:]  # the new robot was probed, failed and trained
+    assert result["npg_updates"] >= 1
+    assert result["success_target"] is not None  # evaluated on the target robot at the cap
+    for name in ("path.png", "learning_curve.png", "policy.safetensors", "evolution.json"):
+        assert (run_dir / name).is_file()
+
+
+def test_the_final_robot_is_always_trained_and_evaluated(tmp_path):
+    """One step lands on the goal; what follows happens on the target robot, and its success is measured there."""
+    result = evolve(_quick(tmp_path, step=100.0, max_steps=1800))
+    assert result["alpha_final"] == [1.0] * 40
+    with open(tmp_path / PROGRESS, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    goal_rows = [r for r in rows if r["kind"] == "goal"]
+    assert goal_rows and all(float(r["distance"]) == 0.0 for r in goal_rows)
+    assert result["success_target"] is not None
+    assert result["status"] == ("done" if result["success_target"] >= 0.8 else "capped")
+
+
+def test_resume_after_kill_follows_the_same_path(reference, tmp_path):
+    ref_dir, ref = reference
+    run_dir = tmp_path / "killed"
+    command = [sys.executable, "-m", "herd_robosuite.cli", "evolve", "--preset", "quick", "--max-steps", str(CAP),
+               "--workers", "2", "--stock-episodes", "0", "--no-render", "--json", "--run-dir", str(run_dir)]
+    process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and process.poll() is None:
+        if (run_dir / PROGRESS).exists() and len((run_dir / PROGRESS).read_text().splitlines()) >= 2:
+            break  # one batch checkpointed, the next one running
+        time.sleep(0.2)
+    assert process.poll() is None, process.stderr.read().decode()[-2000:]
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert (run_dir / CHECKPOINT).exists()
+    resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=600)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    out = json.loads(resumed.stdout.strip().splitlines()[-1])
+    assert out["alpha_final"] == ref["alpha_final"]
+    assert out["steps"] == ref["steps"]
+    assert _path(run_dir) == _path(ref_dir)
+
+
+def test_ray_backend_gives_the_same_evolution(reference, tmp_path):
+    pytest.importorskip("ray", reason="the ray extra is part of the test install (scripts/setup.sh)")
+    _, ref = reference
+    result = evolve(_quick(tmp_path, backend="ray"))
+    assert result["alpha_final"] == ref["alpha_final"]
+    assert result["steps"] == ref["steps"]
+
+
+def test_bad_settings_are_refused_before_anything_runs(tmp_path):
+    with pytest.raises(ValueError, match="step_metric"):
+        config_from_preset("quick", run_dir=str(tmp_path), step_metric="l1")
+    with pytest.raises(ValueError, match="preset"):
+        config_from_preset("fastest", run_dir=str(tmp_path))
+    from herd_robosuite.cli import main
+
+    assert main(["evolve", "--preset", "quick", "--run-dir", str(tmp_path), "--step", "-1"]) == 2
