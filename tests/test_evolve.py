@@ -128,3 +128,29 @@ def test_bad_settings_are_refused_before_anything_runs(tmp_path):
     from herd_robosuite.cli import main
 
     assert main(["evolve", "--preset", "quick", "--run-dir", str(tmp_path), "--step", "-1"]) == 2
+
+
+def test_inputs_the_hand_never_moved_are_adopted_without_changing_the_policy():
+    """A reading constant on the hand (the arm's) starts to vary on an evolved robot: fresh statistics, zero weight."""
+    import torch
+
+    from herd_robosuite.learning.policies import GaussianMLPPolicy
+
+    rng = np.random.default_rng(0)
+    policy = GaussianMLPPolicy(5, 2, seed=0)
+    hand = rng.normal(size=(200, 5))
+    hand[:, 3] = 0.25  # never moves on the hand
+    policy.update_normalizer(hand)
+    policy.update_normalizer(hand)
+    robot = rng.normal(size=(200, 5))
+    robot[:, 3] = 0.25 + 0.1 * rng.normal(size=200)
+    held = robot.copy()
+    held[:, 3] = 0.25
+    with torch.no_grad():
+        before = policy(torch.as_tensor(held))
+    assert policy.adopt_new_inputs(robot) == [3]
+    assert float(policy.obs_var[3]) == pytest.approx(robot[:, 3].var())
+    with torch.no_grad():
+        after = policy(torch.as_tensor(robot))
+    np.testing.assert_allclose(after.numpy(), before.numpy(), atol=1e-6)  # the new input has no say yet
+    assert policy.adopt_new_inputs(robot) == []  # once

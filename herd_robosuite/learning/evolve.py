@@ -65,7 +65,7 @@ from herd_robosuite import deps
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
-from herd_robosuite.learning.logging_utils import CsvLog, plot_learning_curve
+from herd_robosuite.learning.logging_utils import CsvLog
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
 from herd_robosuite.learning.sampler import Sampler
@@ -80,6 +80,11 @@ POLICY = "policy.safetensors"
 PROGRESS = "progress.csv"
 PATH = "path.csv"
 SUMMARY = "evolution.json"
+# The columns of progress.csv, one row per batch; a value a batch does not have is left empty.
+PROGRESS_FIELDS = ("iteration", "kind", "phase", "round", "episodes", "steps", "steps_total", "return_mean",
+                   "return_std", "return_min", "return_max", "length_mean", "success_rate", "distance",
+                   "sample_range", "jacobian_success", "jacobian_norm", "evaluation", "curriculum_index", "kl",
+                   "grad_norm", "mean_std", "wall_s")
 
 
 @dataclass
@@ -330,8 +335,10 @@ class Evolution:
 
     def _update(self, episodes, seed: int) -> dict:
         start = time.perf_counter()
+        observations = np.concatenate([ep.obs for ep in episodes])
+        self.policy.adopt_new_inputs(observations)  # readings the hand never moved, moving now
         stats = self.npg.update(episodes, fvp_rng=np.random.default_rng(seed))
-        self.policy.update_normalizer(np.concatenate([ep.obs for ep in episodes]))
+        self.policy.update_normalizer(observations)
         self.state.timings["update_s"] += time.perf_counter() - start
         self.state.updates += 1
         return stats
@@ -436,7 +443,8 @@ class Evolution:
                     st.batch += 1
                     st.wall_s += time.perf_counter() - start
                     row["wall_s"] = st.wall_s
-                    log.write({"iteration": row.pop("iteration"), **row})
+                    log.write({name: row.get(name, "") for name in PROGRESS_FIELDS})
+                    row.pop("iteration")
                     for key, value in row.items():
                         if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
                             writer.add_scalar(f"evolve/{key}", value, st.batch - 1)
@@ -489,11 +497,11 @@ class Evolution:
         return out
 
     def _figures(self) -> None:
-        from herd_robosuite.learning.evolve_figures import plot_path
+        from herd_robosuite.learning.evolve_figures import plot_path, plot_progress
 
         if (self.run_dir / PROGRESS).exists():
-            plot_learning_curve(self.run_dir / PROGRESS, self.run_dir / "learning_curve.png",
-                                title=f"{self.config.method} → {self.config.target}")
+            plot_progress(self.run_dir / PROGRESS, self.run_dir / "learning_curve.png",
+                          title=f"{self.config.method} → {self.config.target}")
         if self.state.path:
             plot_path(self.state.path, self.space, self.run_dir / "path.png",
                       title=f"{self.config.method} path → {self.config.target}")

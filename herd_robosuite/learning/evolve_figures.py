@@ -48,3 +48,37 @@ def render_path(rows: list, target: str, out, count: int = 5, title: str = "") -
     chosen = [rows[i] for i in picks]
     titles = [f"round {row['round']}\n|1-α| = {np.linalg.norm(1 - np.asarray(row['alpha'])):.2f}" for row in chosen]
     return Path(render_visited(target, [row["alpha"] for row in chosen], titles, str(out), title))
+
+
+def plot_progress(csv_path, out, title: str = "") -> Path:
+    """Batch success and the distance to the target robot against simulation steps (the run's learning curve)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from herd_robosuite.learning.logging_utils import read_csv
+
+    rows = read_csv(csv_path)
+    steps = np.array([float(r["steps_total"]) for r in rows])
+    success = np.array([float(r["success_rate"]) for r in rows])
+    distance = np.array([float(r["distance"]) for r in rows])
+    trained = np.array([r["kind"] in ("train", "goal") or r["kl"] != "" for r in rows])
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(steps, success, color="tab:green", lw=1, label="batch success")
+    ax.plot(steps[trained], success[trained], ".", color="tab:red", ms=3, label="batch trained on (below q)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.set_xlabel("simulation steps (everything counted)")
+    ax.set_ylabel("success rate")
+    bx = ax.twinx()
+    bx.plot(steps, distance, color="tab:blue", lw=1.2, label="|goal - alpha|")
+    bx.set_ylabel("|goal - alpha|", color="tab:blue")
+    handles = ax.get_legend_handles_labels()
+    more = bx.get_legend_handles_labels()
+    ax.legend(handles[0] + more[0], handles[1] + more[1], loc="center right", fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out

@@ -170,6 +170,34 @@ class GaussianMLPPolicy(nn.Module):
             first.bias.add_(first.weight @ ((self.obs_mean - old_mean) / old_std))
             first.weight.mul_((new_std / old_std)[None, :])
 
+    @torch.no_grad()
+    def adopt_new_inputs(self, obs: np.ndarray, still: float = 1e-6, ratio: float = 100.0) -> list[int]:
+        """Observations the policy has only ever seen constant, now varying: normalise them afresh.
+
+        On the hand, the arm's and the synchronised joints' readings never change, so their
+        running variance is ~0; once the robot evolves and they move, the old statistics
+        would blow them up to the clipping bound (and :meth:`update_normalizer` would scale
+        their weights by the ratio of spreads, a factor of ~1000). Such an input carried no
+        information the policy could learn from: its statistics are replaced by this
+        batch's and its first-layer weights start at zero, so the policy's output is
+        unchanged. "Constant": a running variance of at most ``still`` (a standard
+        deviation of 1 mm or 1 mrad); "varying": this batch's variance is ``ratio`` times that.
+        Returns the adopted indices.
+        """
+        if not self.normalize_obs:
+            return []
+        obs = np.asarray(obs, dtype=np.float64).reshape(-1, self.obs_dim)
+        variance = obs.var(axis=0)
+        old = self.obs_var.numpy()
+        new = np.flatnonzero((old <= still) & (variance > ratio * np.maximum(old, 1e-12)))
+        if new.size:
+            first = [m for m in self.mean_net if isinstance(m, nn.Linear)][0]
+            index = torch.as_tensor(new)
+            self.obs_mean[index] = torch.as_tensor(obs.mean(axis=0)[new])
+            self.obs_var[index] = torch.as_tensor(variance[new])
+            first.weight[:, index] = 0.0
+        return [int(i) for i in new]
+
     def flat_parameters(self) -> torch.Tensor:
         return torch.nn.utils.parameters_to_vector(self.parameters()).detach().clone()
 

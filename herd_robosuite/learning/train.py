@@ -279,8 +279,10 @@ class Trainer:
                                        horizon=cfg.horizon, min_steps=cfg.min_steps_per_iteration,
                                        episode_start=episode_start)
         t1 = time.perf_counter()
+        observations = np.concatenate([ep.obs for ep in episodes])
+        self.policy.adopt_new_inputs(observations)  # e.g. an expert of the hand fine-tuned on a robot whose arm moves
         stats = self.npg.update(episodes, fvp_rng=np.random.default_rng(call_seed))
-        self.policy.update_normalizer(np.concatenate([ep.obs for ep in episodes]))
+        self.policy.update_normalizer(observations)
         t2 = time.perf_counter()
 
         row = {"iteration": self.iteration, **batch_summary(episodes)}
