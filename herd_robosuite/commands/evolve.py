@@ -50,7 +50,8 @@ def register(subparsers) -> None:
                     help="deps (path search, default), linear (straight line, REvolveR), finetune (the expert "
                          "trained on the target directly), scratch (a fresh policy on the target, reverse curriculum)")
     ev.add_argument("--preset", default="default", choices=sorted(PRESETS),
-                    help="paper: HERD Table 3 verbatim; default: Table 3 with NPG step 0.1; quick: a few minutes")
+                    help="paper: HERD Table 3 verbatim; default: Table 3 with NPG step 0.1; fast: default with "
+                         "per-parameter steps (linf, 34 rounds along the line); quick: a few minutes, not a result")
     ev.add_argument("--seed", type=int, default=0)
     ev.add_argument("--step", type=float, help="evolution step xi (Table 3: 0.03)")
     ev.add_argument("--step-metric", choices=STEP_METRICS,

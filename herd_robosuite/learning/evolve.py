@@ -7,7 +7,8 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
 1. **Optimise near alpha.** A batch of ``episodes`` (12) episodes, each on a robot
    drawn ahead of ``alpha`` toward the goal within ``r``
    (:func:`herd_robosuite.deps.neighbours`), all from the demonstration's initial
-   state. If the batch's success rate reaches ``q`` (0.667) the round's policy
+   state. If the batch's success rate reaches ``q`` (0.667, Table 3's two thirds:
+   8 of 12 episodes; rates are compared to three decimals) the round's policy
    optimisation is over and ``r`` shrinks by ``range_shrink`` (0.995); otherwise
    one NPG step is taken on the batch and another batch is drawn. The first batch
    of a round is the probe of the new robot; a policy that passes it is not
@@ -106,7 +107,8 @@ class EvolveConfig:
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
-    :param eval_episodes: deterministic episodes of the evaluation on the target robot.
+    :param eval_episodes: deterministic episodes of the evaluation on the target robot (the
+        task and the policy's mean are deterministic: every episode from the initial state is the same).
     :param stock_episodes: episodes of the evaluation on robosuite's stock robot (0: none).
     :param max_steps: the cap on simulation steps, everything counted.
     :param initial_policy: the policy to carry (None: the scene's shipped expert; unused by ``scratch``).
@@ -132,7 +134,7 @@ class EvolveConfig:
     step_size: float = 0.1
     gamma: float = 0.995
     gae_lambda: float = 0.97
-    eval_episodes: int = 12
+    eval_episodes: int = 1
     stock_episodes: int = 50
     max_steps: int = 3_000_000
     initial_policy: str | None = None
@@ -170,6 +172,8 @@ class EvolveConfig:
 
 #: Named settings. ``paper``: HERD Table 3 verbatim. ``default``: Table 3 with the
 #: experts' NPG step (0.1; 1e-4 barely moves a policy that must relearn a grasp).
+#: ``fast``: ``default`` with per-parameter steps (``linf``: 34 rounds along the
+#: line instead of 211), the reading of xi that fits a two-core session.
 #: ``quick``: a few minutes on two cores, to see the machinery work (n = 12,
 #: xi = 0.2 and a step cap), not a result.
 PRESETS = {
@@ -177,9 +181,11 @@ PRESETS = {
                   success_threshold=0.667, episodes=12, horizon=200, step_size=1e-4),
     "default": dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
                     success_threshold=0.667, episodes=12, horizon=200, step_size=0.1),
+    "fast": dict(step=0.03, step_metric="linf", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
+                 success_threshold=0.667, episodes=12, horizon=200, step_size=0.1),
     "quick": dict(step=0.2, step_metric="l2", jacobian_samples=12, direction_weight=1.0, range_shrink=0.995,
-                  success_threshold=0.667, episodes=12, horizon=200, step_size=0.1, eval_episodes=2,
-                  stock_episodes=2, max_steps=30_000),
+                  success_threshold=0.667, episodes=12, horizon=200, step_size=0.1, stock_episodes=1,
+                  max_steps=30_000),
 }
 
 
@@ -356,7 +362,7 @@ class Evolution:
         episodes = self._sample(robots, seed)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
-        if success < cfg.success_threshold:
+        if not passes(success, cfg.success_threshold):
             row.update(self._update(episodes, seed))
             st.round_failed = st.round_failed or st.probing
             st.probing = False
@@ -397,9 +403,9 @@ class Evolution:
         if curriculum:
             row["curriculum_index"] = self.curriculum.start_index
             self.curriculum.update(success, st.batch)
-        if at_start and success >= cfg.goal_success:
+        if at_start and passes(success, cfg.goal_success):
             row["evaluation"] = st.success_target = self._evaluate_goal(seed)
-            if st.success_target >= cfg.goal_success:
+            if passes(st.success_target, cfg.goal_success):
                 st.path.append({"round": st.round, "success": st.success_target, "steps": st.steps,
                                 "wall_s": st.wall_s, "failed_probe": False, "alpha": list(st.alpha)})
                 st.phase = "done"
@@ -505,6 +511,11 @@ class Evolution:
         if self.state.path:
             plot_path(self.state.path, self.space, self.run_dir / "path.png",
                       title=f"{self.config.method} path → {self.config.target}")
+
+
+def passes(success: float, threshold: float) -> bool:
+    """Whether a success rate reaches a threshold given to three decimals (q = 0.667 is two thirds: 8 of 12 pass)."""
+    return round(float(success), 3) >= threshold
 
 
 def _default_scene() -> str:
