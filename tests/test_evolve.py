@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from herd_robosuite.learning.evolve import CHECKPOINT, PROGRESS, config_from_preset, evolve
+from herd_robosuite.learning.evolve import CHECKPOINT, PROGRESS, config_from_preset, evolve, passes
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
 CAP = 2500  # steps: a passed probe (one step of alpha) and one failed probe (one NPG update)
@@ -67,7 +67,7 @@ def test_a_short_evolution_moves_alpha_and_passes_each_robot_at_q(reference):
     assert np.all(final >= path[-1]) and final.sum() > 0
     with open(run_dir / "path.csv", newline="") as handle:
         successes = [float(row["success"]) for row in csv.DictReader(handle)]
-    assert all(s >= 0.667 for s in successes)
+    assert all(passes(s, 0.667) for s in successes)
     with open(run_dir / PROGRESS, newline="") as handle:
         kinds = [row["kind"] for row in csv.DictReader(handle)]
     assert kinds[0].startswith("probe") and "probe" in kinds[1:]  # the new robot was probed, failed and trained
@@ -118,6 +118,11 @@ def test_ray_backend_gives_the_same_evolution(reference, tmp_path):
     result = evolve(_quick(tmp_path, backend="ray"))
     assert result["alpha_final"] == ref["alpha_final"]
     assert result["steps"] == ref["steps"]
+
+
+def test_q_is_two_thirds_to_three_decimals():
+    assert passes(8 / 12, 0.667) and not passes(7 / 12, 0.667)
+    assert passes(0.8, 0.8) and not passes(0.79, 0.8)
 
 
 def test_bad_settings_are_refused_before_anything_runs(tmp_path):

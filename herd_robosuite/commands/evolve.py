@@ -10,7 +10,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: the picture of the path renders offscreen
     from herd_robosuite.cli import emit
-    from herd_robosuite.learning.evolve import PRESETS, config_from_preset, evolve, render_run
+    from herd_robosuite.learning.evolve import config_from_preset, evolve, render_run
 
     run_dir = args.run_dir or f"runs/evolve/{args.scene or 'default'}/{args.target}-{args.method}-{args.preset}-seed{args.seed}"
     config = config_from_preset(
@@ -22,8 +22,9 @@ def _evolve(args: argparse.Namespace) -> int:
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
     if args.preset == "quick" and not args.json:
-        print(f"herd: quick preset ({PRESETS['quick']}): a few minutes to watch the machinery work, capped at "
-              f"{config.max_steps} steps; not a result. --preset default runs the real evolution.", file=sys.stderr)
+        print(f"herd: quick preset (n = {config.jacobian_samples}, xi = {config.step}, capped at {config.max_steps:,} "
+              "steps): a few minutes to watch the machinery work, not a result; --preset default (or fast) runs "
+              "the real evolution", file=sys.stderr)
     result = evolve(config)
     if not args.no_render:
         result["strip"] = render_run(config.run_dir)

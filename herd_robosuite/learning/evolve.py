@@ -176,16 +176,13 @@ class EvolveConfig:
 #: line instead of 211), the reading of xi that fits a two-core session.
 #: ``quick``: a few minutes on two cores, to see the machinery work (n = 12,
 #: xi = 0.2 and a step cap), not a result.
+_TABLE_3 = dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
+                success_threshold=0.667, episodes=12, horizon=200, step_size=1e-4)
 PRESETS = {
-    "paper": dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
-                  success_threshold=0.667, episodes=12, horizon=200, step_size=1e-4),
-    "default": dict(step=0.03, step_metric="l2", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
-                    success_threshold=0.667, episodes=12, horizon=200, step_size=0.1),
-    "fast": dict(step=0.03, step_metric="linf", jacobian_samples=72, direction_weight=1.0, range_shrink=0.995,
-                 success_threshold=0.667, episodes=12, horizon=200, step_size=0.1),
-    "quick": dict(step=0.2, step_metric="l2", jacobian_samples=12, direction_weight=1.0, range_shrink=0.995,
-                  success_threshold=0.667, episodes=12, horizon=200, step_size=0.1, stock_episodes=1,
-                  max_steps=30_000),
+    "paper": _TABLE_3,
+    "default": dict(_TABLE_3, step_size=0.1),
+    "fast": dict(_TABLE_3, step_size=0.1, step_metric="linf"),
+    "quick": dict(_TABLE_3, step_size=0.1, step=0.2, jacobian_samples=12, stock_episodes=1, max_steps=30_000),
 }
 
 
