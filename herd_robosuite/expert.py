@@ -119,7 +119,10 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
 def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target: str = "sawyer", alpha=0.0,
              episodes: int = 50, seed: int = 12345, deterministic: bool = True, start_frame: int = 0,
              workers: int | None = None) -> dict:
-    """Success of ``policy`` (default: the scene's shipped expert) over ``episodes`` episodes.
+    """Success of ``policy`` over ``episodes`` episodes.
+
+    The default policy is the scene's shipped expert, and on the stock ``Sawyer``/``Jaco``
+    the scene's shipped evolved policy for that robot.
 
     Episodes start at the demonstration's frame ``start_frame`` (0: its initial state), mapped onto the
     robot (``HerdDexYCB.map_state``): herd robots at any alpha, and the stock
@@ -131,6 +134,14 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.policies import load_policy
 
+    if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it
+        from herd_robosuite.learning.evolve import evolved_dir, shipped_evolved
+
+        found = shipped_evolved(scene, robot.lower())
+        if found is None:
+            raise FileNotFoundError(f"scene {scene!r} has no shipped evolved policy for {robot} "
+                                    f"({evolved_dir(scene, robot.lower())}); pass --policy (herd evolve makes one)")
+        policy, target = str(found), robot.lower()
     if policy is None:
         found = shipped_expert(scene, target)
         if found is None:

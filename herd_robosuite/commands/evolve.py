@@ -28,6 +28,13 @@ def _evolve(args: argparse.Namespace) -> int:
     result = evolve(config)
     if not args.no_render:
         result["strip"] = render_run(config.run_dir)
+    if args.ship:
+        import shlex
+
+        from herd_robosuite.learning.evolve import ship_evolved
+
+        command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        result["shipped"] = str(ship_evolved(config.run_dir, command))
     if args.json:
         keys = ("method", "target", "steps", "wall_s", "success_target", "success_stock", "alpha_final", "run_dir")
         emit({key: result[key] for key in keys}, True)
@@ -77,5 +84,8 @@ def register(subparsers) -> None:
                                       "(default runs/evolve/SCENE/TARGET-METHOD-PRESET-seedSEED)")
     ev.add_argument("--resume", action="store_true", help="continue the run in --run-dir (after a stop or a kill)")
     ev.add_argument("--no-render", action="store_true", help="skip the picture of the robots the run visited")
+    ev.add_argument("--ship", action="store_true",
+                    help="install the finished run's policy as the scene's evolved policy for the target "
+                         "(what `herd evaluate --robot Sawyer|Jaco` uses without --policy)")
     ev.add_argument("--json", action="store_true", help="one JSON line (and no progress bar)")
     ev.set_defaults(func=_evolve)

@@ -439,9 +439,10 @@ class Evolution:
                     start = time.perf_counter()
                     st = self.state
                     seed = _call_seed(cfg.seed, st.batch)
+                    at_round, at_phase, at_alpha = st.round, st.phase, np.asarray(st.alpha)  # before any step it earns
                     row = self._path_batch(seed) if st.phase == "path" else self._goal_batch(seed)
-                    row.update(iteration=st.batch, round=st.round, phase=st.phase, steps_total=st.steps,
-                               distance=float(np.linalg.norm(self.goal - np.asarray(st.alpha))),
+                    row.update(iteration=st.batch, round=at_round, phase=at_phase, steps_total=st.steps,
+                               distance=float(np.linalg.norm(self.goal - at_alpha)),
                                sample_range=st.sample_range)
                     st.batch += 1
                     st.wall_s += time.perf_counter() - start
@@ -536,6 +537,42 @@ def _write_path(path: Path, rows: list, names: list[str]) -> None:
             writer.writerow([row["round"], row["success"], row["steps"], round(row["wall_s"], 2),
                              int(row["failed_probe"])] + [f"{a:.6f}" for a in row["alpha"]])
     os.replace(tmp, path)
+
+
+def evolved_dir(scene: str, target: str) -> Path:
+    """Where the shipped evolved policy of ``scene`` for ``target`` lives (beside the experts)."""
+    from herd_robosuite.tasks.scenes import DEMO_ROOT
+
+    return DEMO_ROOT.parent / "evolved" / scene / target
+
+
+def shipped_evolved(scene: str, target: str) -> Path | None:
+    path = evolved_dir(scene, target) / POLICY
+    return path if path.is_file() else None
+
+
+def ship_evolved(run_dir, command: str) -> Path:
+    """Install a finished run's policy, summary and figures as its scene's evolved policy for its target.
+
+    Only a run that reached the target robot and succeeded there is shipped.
+    """
+    import shutil
+
+    run_dir = Path(run_dir)
+    summary = json.loads((run_dir / SUMMARY).read_text())
+    if summary["status"] != "done":
+        raise ValueError(f"{run_dir} did not finish on the target robot (status {summary['status']!r}); "
+                         "only a finished evolution is shipped")
+    out = evolved_dir(summary["scene"], summary["target"])
+    out.mkdir(parents=True, exist_ok=True)
+    for name in (POLICY, PATH, PROGRESS, "learning_curve.png", "path.png", "visited.png"):
+        if (run_dir / name).is_file():
+            shutil.copy2(run_dir / name, out / name)
+    meta = dict(summary, command=command, run_dir=None, policy=POLICY)
+    tmp = out / (SUMMARY + ".tmp")
+    tmp.write_text(json.dumps(meta, indent=2) + "\n")
+    os.replace(tmp, out / SUMMARY)
+    return out
 
 
 def render_run(run_dir) -> str | None:
