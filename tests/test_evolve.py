@@ -159,3 +159,12 @@ def test_inputs_the_hand_never_moved_are_adopted_without_changing_the_policy():
         after = policy(torch.as_tensor(robot))
     np.testing.assert_allclose(after.numpy(), before.numpy(), atol=1e-6)  # the new input has no say yet
     assert policy.adopt_new_inputs(robot) == []  # once
+
+
+def test_only_a_finished_evolution_is_shipped(reference):
+    from herd_robosuite.learning.evolve import ship_evolved
+
+    run_dir, result = reference
+    assert result["status"] == "capped"
+    with pytest.raises(ValueError, match="did not finish"):
+        ship_evolved(run_dir, command="herd evolve --preset quick")
