@@ -51,13 +51,15 @@ def write_tables(rows: list[dict]) -> None:
     tmp = RESULTS / "evolution.json.tmp"
     tmp.write_text(json.dumps(rows, indent=2) + "\n")
     os.replace(tmp, RESULTS / "evolution.json")
-    lines = ["# Hand-to-robot evolution (default scene)", "",
+    lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first.", "",
              "| target | method | jacobian | preset | metric | seed | status | steps | wall (min) | rounds | "
              "success alpha=1 | success stock | overhead |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    if not rows:
+        lines.append("| (none yet) | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r['seed']} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
@@ -66,17 +68,69 @@ def write_tables(rows: list[dict]) -> None:
     (RESULTS / "evolution.md").write_text("\n".join(lines) + "\n")
 
 
+def in_progress() -> list[dict]:
+    """Runs under ``evolution_runs/`` that have not finished, as their checkpoints stand."""
+    import numpy as np
+
+    from herd_robosuite.learning.serialization import read_tensors
+
+    out = []
+    for checkpoint in sorted(RUNS.glob("*/evolution.safetensors")):
+        _, meta = read_tensors(checkpoint, kind="evolution-checkpoint")
+        st, cfg = meta["state"], meta["config"]
+        if st["phase"] not in ("path", "goal"):
+            continue
+        alpha, timings = np.asarray(st["alpha"]), st["timings"]
+        out.append({"run": checkpoint.parent.name, "method": cfg["method"], "target": cfg["target"],
+                    "jacobian": cfg["jacobian"] if cfg["method"] == "deps" else None, "preset": cfg["preset"],
+                    "step_metric": cfg["step_metric"], "seed": cfg["seed"], "phase": st["phase"],
+                    "rounds": st["round"], "batches": st["batch"], "npg_updates": st["updates"], "steps": st["steps"],
+                    "wall_s": round(st["wall_s"], 1), "distance": round(float(np.linalg.norm(1.0 - alpha)), 3),
+                    "alpha_mean": round(float(alpha.mean()), 3), "alpha_min": round(float(alpha.min()), 3),
+                    "alpha_max": round(float(alpha.max()), 3),
+                    "overhead_fraction": round(1.0 - (timings["sample_s"] + timings["update_s"]) / st["wall_s"], 5),
+                    "switch_fraction": round(timings["switch_s"] / (max(1, cfg["workers"] or 2) * st["wall_s"]), 5)})
+    return out
+
+
+def report() -> None:
+    """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``."""
+    rows = in_progress()
+    tmp = RESULTS / "evolution_in_progress.json.tmp"
+    tmp.write_text(json.dumps(rows, indent=2) + "\n")
+    os.replace(tmp, RESULTS / "evolution_in_progress.json")
+    finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
+    write_tables(finished)
+    lines = ["", "## In progress (resumable; the checkpoints are committed)", "",
+             "| run | rounds | NPG updates | steps | wall (min) | distance to alpha = 1 | alpha min / mean / max |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['run']} | {r['rounds']} | {r['npg_updates']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | "
+                     f"{r['distance']} | {r['alpha_min']} / {r['alpha_mean']} / {r['alpha_max']} |")
+    with open(RESULTS / "evolution.md", "a") as handle:
+        handle.write("\n".join(lines) + "\n")
+    for r in rows:
+        print(json.dumps(r))
+
+
 def main() -> int:
     from herd_robosuite.learning.evolve import config_from_preset, evolve, render_run
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cell", action="append", required=True, help="TARGET:METHOD[:JACOBIAN] (repeatable)")
+    parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
+    parser.add_argument("--report", action="store_true",
+                        help="only write the unfinished runs' state (evolution_in_progress.json, evolution.md)")
     parser.add_argument("--preset", default="default")
     parser.add_argument("--step-metric", default=None, choices=("l2", "linf"))
     parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
     parser.add_argument("--max-steps", type=int, default=600_000)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
+    if args.report:
+        report()
+        return 0
+    if not args.cell:
+        parser.error("give at least one --cell, or --report")
     existing = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     for text in args.cell:
         target, method, jacobian = parse_cell(text)
