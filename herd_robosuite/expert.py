@@ -121,8 +121,8 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
              workers: int | None = None) -> dict:
     """Success of ``policy`` over ``episodes`` episodes.
 
-    The default policy is the scene's shipped expert, and on the stock ``Sawyer``/``Jaco``
-    the scene's shipped evolved policy for that robot.
+    The default policy is the scene's shipped evolved policy for the stock ``Sawyer``/``Jaco``
+    where one is shipped, and otherwise the scene's shipped expert (``result["policy"]`` says which).
 
     Episodes start at the demonstration's frame ``start_frame`` (0: its initial state), mapped onto the
     robot (``HerdDexYCB.map_state``): herd robots at any alpha, and the stock
@@ -134,14 +134,12 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.policies import load_policy
 
-    if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it
-        from herd_robosuite.learning.evolve import evolved_dir, shipped_evolved
+    if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it, where shipped
+        from herd_robosuite.learning.evolve import shipped_evolved
 
         found = shipped_evolved(scene, robot.lower())
-        if found is None:
-            raise FileNotFoundError(f"scene {scene!r} has no shipped evolved policy for {robot} "
-                                    f"({evolved_dir(scene, robot.lower())}); pass --policy (herd evolve makes one)")
-        policy, target = str(found), robot.lower()
+        if found is not None:
+            policy, target = str(found), robot.lower()
     if policy is None:
         found = shipped_expert(scene, target)
         if found is None:

@@ -139,8 +139,8 @@ def register(subparsers) -> None:
     tr.set_defaults(func=_train_expert)
 
     ev = subparsers.add_parser("evaluate", help="success of a policy on a scene's task, any robot at any alpha")
-    ev.add_argument("--policy", help="saved policy (.safetensors); default: the scene's shipped expert, or on "
-                                     "Sawyer/Jaco its shipped evolved policy")
+    ev.add_argument("--policy", help="saved policy (.safetensors); default: on Sawyer/Jaco the scene's shipped evolved "
+                                     "policy where there is one, else the scene's shipped expert")
     ev.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
     ev.add_argument("--robot", default=HAND, choices=(HAND, HERD) + STOCK_ROBOTS,
                     help=f"'{HAND}' (alpha = 0 robot, default), '{HERD}' (with --alpha) or a stock robot")
