@@ -71,7 +71,7 @@ from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
 from herd_robosuite.learning.sampler import Sampler
 from herd_robosuite.learning.serialization import read_tensors, write_tensors
-from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, restore_learner
+from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, npg_step, restore_learner
 
 METHODS = ("deps", "linear", "finetune", "scratch")
 JACOBIAN_MODES = ("every-round", "on-failure")
@@ -338,10 +338,7 @@ class Evolution:
 
     def _update(self, episodes, seed: int) -> dict:
         start = time.perf_counter()
-        observations = np.concatenate([ep.obs for ep in episodes])
-        self.policy.adopt_new_inputs(observations)  # readings the hand never moved, moving now
-        stats = self.npg.update(episodes, fvp_rng=np.random.default_rng(seed))
-        self.policy.update_normalizer(observations)
+        stats = npg_step(self.npg, episodes, seed)
         self.state.timings["update_s"] += time.perf_counter() - start
         self.state.updates += 1
         return stats
@@ -377,8 +374,7 @@ class Evolution:
             row["jacobian_norm"] = float(np.linalg.norm(jacobian))
         heading = deps.direction(alpha, self.goal, jacobian, cfg.direction_weight)
         nxt = deps.step(alpha, self.goal, heading, cfg.step, cfg.step_metric)
-        st.path.append({"round": st.round, "success": success, "steps": st.steps, "wall_s": st.wall_s,
-                        "failed_probe": bool(st.round_failed), "alpha": [float(a) for a in alpha]})
+        self._record_round(success, failed_probe=st.round_failed)
         st.alpha = [float(a) for a in nxt]
         st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         st.round += 1
@@ -403,12 +399,17 @@ class Evolution:
         if at_start and passes(success, cfg.goal_success):
             row["evaluation"] = st.success_target = self._evaluate_goal(seed)
             if passes(st.success_target, cfg.goal_success):
-                st.path.append({"round": st.round, "success": st.success_target, "steps": st.steps,
-                                "wall_s": st.wall_s, "failed_probe": False, "alpha": list(st.alpha)})
+                self._record_round(st.success_target, failed_probe=False)
                 st.phase = "done"
                 return row
         row.update(self._update(episodes, seed))
         return row
+
+    def _record_round(self, success: float, failed_probe: bool) -> None:
+        """A row of the alpha path: the robot the round ran on, the success that passed it, the cost so far."""
+        st = self.state
+        st.path.append({"round": st.round, "success": success, "steps": st.steps, "wall_s": st.wall_s,
+                        "failed_probe": bool(failed_probe), "alpha": [float(a) for a in st.alpha]})
 
     def _evaluate_goal(self, seed: int) -> float:
         """Deterministic success on the target robot itself, from the demonstration's initial state."""

@@ -151,6 +151,19 @@ def batch_summary(episodes) -> dict:
     }
 
 
+def npg_step(npg: NPG, episodes, seed: int) -> dict:
+    """One NPG update of ``npg.policy`` on ``episodes``, with its observation normalisation kept up to date.
+
+    Readings the policy has only seen constant and that now vary (an expert of the hand on a
+    robot whose arm moves) are adopted first (:meth:`GaussianMLPPolicy.adopt_new_inputs`).
+    """
+    observations = np.concatenate([ep.obs for ep in episodes])
+    npg.policy.adopt_new_inputs(observations)
+    stats = npg.update(episodes, fvp_rng=np.random.default_rng(seed))
+    npg.policy.update_normalizer(observations)
+    return stats
+
+
 def learner_state(policy: GaussianMLPPolicy, baseline: ValueBaseline) -> tuple[dict, dict]:
     """The policy's, the value baseline's and its optimiser's tensors and metadata, for a checkpoint."""
     tensors = {f"policy.{k}": v for k, v in policy.state_dict().items()}
@@ -279,10 +292,7 @@ class Trainer:
                                        horizon=cfg.horizon, min_steps=cfg.min_steps_per_iteration,
                                        episode_start=episode_start)
         t1 = time.perf_counter()
-        observations = np.concatenate([ep.obs for ep in episodes])
-        self.policy.adopt_new_inputs(observations)  # e.g. an expert of the hand fine-tuned on a robot whose arm moves
-        stats = self.npg.update(episodes, fvp_rng=np.random.default_rng(call_seed))
-        self.policy.update_normalizer(observations)
+        stats = npg_step(self.npg, episodes, call_seed)
         t2 = time.perf_counter()
 
         row = {"iteration": self.iteration, **batch_summary(episodes)}
