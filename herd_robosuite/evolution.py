@@ -71,7 +71,8 @@ def _robot(env):
 
 
 _OBJ = {"body": mujoco.mjtObj.mjOBJ_BODY, "geom": mujoco.mjtObj.mjOBJ_GEOM, "site": mujoco.mjtObj.mjOBJ_SITE,
-        "joint": mujoco.mjtObj.mjOBJ_JOINT, "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR}
+        "joint": mujoco.mjtObj.mjOBJ_JOINT, "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR,
+        "equality": mujoco.mjtObj.mjOBJ_EQUALITY}
 # (kind, morph field) -> (MjModel field, columns); None means all columns.
 _FIELDS = {
     ("body", "pos"): ("body_pos", None), ("body", "quat"): ("body_quat", None), ("body", "mass"): ("body_mass", None),
@@ -79,7 +80,7 @@ _FIELDS = {
     ("body", "iquat"): ("body_iquat", None), ("geom", "pos"): ("geom_pos", None), ("geom", "quat"): ("geom_quat", None),
     ("geom", "radius"): ("geom_size", (0,)), ("geom", "size_half"): ("geom_size", (1,)),
     ("geom", "alpha"): ("geom_rgba", (3,)), ("site", "pos"): ("site_pos", None), ("joint", "range"): ("jnt_range", None),
-    ("actuator", "ctrlrange"): ("actuator_ctrlrange", None),
+    ("actuator", "ctrlrange"): ("actuator_ctrlrange", None), ("equality", "polycoef0"): ("eq_data", (0,)),
 }
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from lxml import etree
 
 from herd_robosuite.models import adroit
-from herd_robosuite.models.morph import CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, Key, hand_base, sync_specs
+from herd_robosuite.models.morph import CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, Key, coupling_offset, hand_base, sync_specs
 from herd_robosuite.models.space import ParameterSpace
 
 HAND_RGBA = (0.9, 0.7, 0.5, 1.0)
@@ -170,13 +170,12 @@ def superset_xml(space: ParameterSpace) -> etree._Element:
         fixed = etree.SubElement(tendon, "fixed", name=f"T_{t['name']}", range=_fmt(t["range"]), limited="true",
                                  stiffness=repr(t["stiffness"]), springlength=repr(t["springlength"]),
                                  frictionloss=repr(t["frictionloss"]))
-        offset = 0.0
         for sync, coef in zip(spec["sync"], t["coef"]):
             etree.SubElement(fixed, "joint", joint=sync["name"], coef=repr(float(coef)))
-            offset += coef * (sync.get("stock_ref", sync["frozen"]) - sync["frozen"])
-        # robosuite's coupling keeps the tendon at its length in the stock reference pose.
+        # robosuite's coupling keeps the tendon at its length in the stock reference pose;
+        # alpha moves it there from the frozen pose's (morph: "polycoef0").
         etree.SubElement(equality, "tendon", name=f"E_{t['name']}", tendon1=f"T_{t['name']}",
-                         polycoef=_fmt([offset, 0, 0, 0, 0]))
+                         polycoef=_fmt([coupling_offset(spec), 0, 0, 0, 0]))
     root.append(tendon)
     if len(equality):
         root.append(equality)
@@ -248,7 +247,7 @@ def apply_to_xml(root: etree._Element, values: dict[Key, np.ndarray]) -> None:
                 if el.get("name") != "mount":
                     el.set("gravcomp", _fmt(value))
             continue
-        tag = {"body": "body", "geom": "geom", "site": "site", "joint": "joint", "pair": "pair"}.get(kind)
+        tag = {"body": "body", "geom": "geom", "site": "site", "joint": "joint", "pair": "pair", "equality": "tendon"}.get(kind)
         if kind == "actuator":
             el = index.get(("general", name))
             el = index.get(("position", name)) if el is None else el
@@ -278,6 +277,10 @@ def apply_to_xml(root: etree._Element, values: dict[Key, np.ndarray]) -> None:
         elif kind == "geom" and fld == "quat":
             el.attrib.pop("euler", None)
             el.set("quat", _fmt(value))
+        elif kind == "equality" and fld == "polycoef0":
+            polycoef = [float(v) for v in el.get("polycoef").split()]
+            polycoef[0] = float(value[0])
+            el.set("polycoef", _fmt(polycoef))
         elif fld in ("pos", "quat", "range", "ctrlrange", "margin"):
             el.set(fld, _fmt(value))
         else:

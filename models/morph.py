@@ -163,6 +163,19 @@ def sync_specs(space: ParameterSpace) -> dict[str, dict]:
     return out
 
 
+def coupling_offset(spec: dict) -> float:
+    """The stock length, relative to the frozen pose's, at which a finger's distal coupling holds its tendon.
+
+    A synchronised pair (a proximal servo and its distal joint) is coupled by a
+    tendon equality; MuJoCo holds the tendon at its length in ``qpos0`` plus this
+    offset. The joints are compiled with ``ref = frozen``, so ``qpos0`` is the frozen
+    pose, and the stock gripper's coupling (its joints' ``ref`` = ``stock_ref``) is
+    the frozen pose's length plus ``sum(coef * (stock_ref - frozen))``.
+    """
+    return float(sum(coef * (sync.get("stock_ref", sync["frozen"]) - sync["frozen"])
+                     for sync, coef in zip(spec["sync"], spec["tendon"]["coef"])))
+
+
 def host_offset_quat(space: ParameterSpace, body: str) -> np.ndarray:
     """Extra turn of a body that hosts a synchronised joint frozen away from the stock reference.
 
@@ -256,6 +269,13 @@ def _record(space: ParameterSpace) -> _Recorder:
                 rec.lerp(("joint", joint, "range"), [sync["frozen"]] * 2, sync["range"], is_range=True)
                 if "ctrlrange" in sync:
                     rec.lerp(("actuator", f"A_{joint}", "ctrlrange"), [sync["frozen"]] * 2, sync["ctrlrange"], is_range=True)
+                finger = space.fingers[sync["finger"]]
+                if "tendon" in finger and joint == finger["sync"][0]["name"]:
+                    # The coupling opens with its joints: at the frozen pose while they are
+                    # frozen (the stock length there would drag them to a limit as they
+                    # start to open), the stock gripper's at alpha = 1.
+                    rec.lerp(("equality", f"E_{finger['tendon']['name']}", "polycoef0"), [0.0],
+                             [coupling_offset(finger)])
             if p.kind == "elbow":
                 rec.lerp(("confinement", "box", "half"), spec["confinement"]["source"], spec["confinement"]["target"])
                 rec.lerp(("hand", "all", "gravcomp"), [1.0], [0.0])

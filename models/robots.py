@@ -31,11 +31,17 @@ from herd_robosuite.models.midphase import MidphaseTrees
 from herd_robosuite.models.morph import morph
 from herd_robosuite.models.space import load_space
 
-# Where the palm starts, in the robot base frame, for every alpha and both targets:
-# above the middle of robosuite's default table (top 0.112 m below the base), fingers
-# (gripper) pointing down, 0.30 m above the table top, where robosuite's stock Sawyer
-# start pose holds its gripper base; at alpha = 1 the palm is the gripper base.
-PALM_HOME_POS = np.array([0.56, 0.0, 0.188])
+# Where the palm starts, in the robot base frame, for every alpha, fingers (gripper)
+# pointing down; at alpha = 1 the palm is the gripper base. The task puts its table
+# under it, so a home is where the arm holds the hand, not where the scene is.
+# Sawyer: above the middle of robosuite's default table (top 0.112 m below the base),
+# 0.30 m above the table top, where robosuite's stock Sawyer start pose holds its
+# gripper base. Jaco: lower and closer. With the hand's 0.43 m forearm above the palm,
+# the Sawyer home asks the Jaco's wrist joint 6 for 5.19 rad, past its 5.15 limit (no
+# pose of the arm reaches it within its limits); here every forearm length from 0.43
+# to 0 leaves each joint at least 0.3 rad inside its range, the demonstration's lift
+# (the palm up to 0.1 m above home) included.
+PALM_HOME_POS = {"Sawyer": np.array([0.56, 0.0, 0.188]), "Jaco": np.array([0.45, 0.0, 0.05])}
 PALM_HOME_QUAT = np.array([0.0, 1.0, 0.0, 0.0])  # w, x, y, z: +z of the palm points down
 # Three slides bound the translation box; one ball joint bounds the rotation angle.
 # (Three hinges would give a rotation box, but their chain locks up at 90 degrees
@@ -70,9 +76,15 @@ def forearm_length(target: str, alpha) -> float:
     return float(values[("body", "wrist", "pos")][2] + values[("body", "palm", "pos")][2])
 
 
-def mount_home_pose(length: float) -> tuple[np.ndarray, np.ndarray]:
+def palm_home_pos(arm_cls) -> np.ndarray:
+    """The palm's home position (robot base frame) for an arm class, herd or stock; other arms take Sawyer's."""
+    stock = getattr(arm_cls, "stock", arm_cls)
+    return PALM_HOME_POS.get(stock.__name__, PALM_HOME_POS["Sawyer"])
+
+
+def mount_home_pose(arm_cls, length: float) -> tuple[np.ndarray, np.ndarray]:
     """The end effector (hand mount) pose, in the robot base frame, that puts the palm at home."""
-    return PALM_HOME_POS - _quat_rotate(PALM_HOME_QUAT, np.array([0.0, 0.0, length])), PALM_HOME_QUAT.copy()
+    return palm_home_pos(arm_cls) - _quat_rotate(PALM_HOME_QUAT, np.array([0.0, 0.0, length])), PALM_HOME_QUAT.copy()
 
 
 @functools.lru_cache(maxsize=None)
@@ -99,7 +111,7 @@ def arm_start_qpos(stock_cls, length: float) -> np.ndarray:
     and the start pose moves smoothly along the evolution.
     """
     seed = _grid_start(stock_cls, int(round(length / GRID_STEP)))
-    pos, quat = mount_home_pose(length)
+    pos, quat = mount_home_pose(stock_cls, length)
     return solve_arm_qpos(stock_cls, seed, pos, quat)
 
 
@@ -107,19 +119,31 @@ def arm_start_qpos(stock_cls, length: float) -> np.ndarray:
 def _grid_start(stock_cls, k: int) -> np.ndarray:
     """Start joints at forearm length k * GRID_STEP, by continuation from the commercial robot (k = 0)."""
     seed = stock_init_qpos(stock_cls) if k == 0 else _grid_start(stock_cls, k - 1)
-    pos, quat = mount_home_pose(k * GRID_STEP)
+    pos, quat = mount_home_pose(stock_cls, k * GRID_STEP)
     return solve_arm_qpos(stock_cls, seed, pos, quat)
+
+
+JOINT_LIMIT_MARGIN = 0.02  # rad: how far inside its range a start joint stays, clear of the limit constraint
 
 
 def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float = 1e-9) -> np.ndarray:
     """Damped least-squares IK of the stock arm: eef body pose (base frame) -> joint angles, from ``seed``.
 
-    Raises if the pose is out of reach.
+    Every joint stays ``JOINT_LIMIT_MARGIN`` inside its range. A start past a limit
+    is not a pose the arm can hold: on the hand the confinement's weld holds the end
+    effector while the limit pushes the joint back, and the arm rings between the
+    two in its null space. A joint that reaches its bound drops out of the step
+    (its Jacobian column is zeroed while the step would push it further), and the
+    arm's other joints take up the pose, as a redundant arm can. Raises if the pose
+    is out of reach.
     """
     model, data = _arm_kinematics(stock_cls)
     base = model.body("robot0_base").id
     eef = model.body("robot0_right_hand").id
-    q = np.array(seed, dtype=float)
+    limited = model.jnt_limited[: model.nq].astype(bool)
+    lo = np.where(limited, model.jnt_range[: model.nq, 0] + JOINT_LIMIT_MARGIN, -np.inf)
+    hi = np.where(limited, model.jnt_range[: model.nq, 1] - JOINT_LIMIT_MARGIN, np.inf)
+    q = np.clip(np.array(seed, dtype=float), lo, hi)
     jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     err = np.zeros(6)
     for _ in range(iterations):
@@ -143,15 +167,24 @@ def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float
             break
         mujoco.mj_jacBody(model, data, jacp, jacr, eef)
         jac = np.vstack([jacp, jacr])
-        lam = 1e-4
-        jjt = jac @ jac.T + lam * np.eye(6)
-        step = np.zeros(6)
-        mujoco.mju_cholFactor(jjt, 0.0)  # 6x6 SPD solve in C: numpy's LAPACK call costs ~100x more here
-        mujoco.mju_cholSolve(step, jjt, err)
-        q = q + jac.T @ step
+        dq = _dls_step(jac, err)
+        blocked = ((q <= lo) & (dq < 0)) | ((q >= hi) & (dq > 0))
+        if blocked.any():
+            jac[:, blocked] = 0.0
+            dq = _dls_step(jac, err)
+        q = np.clip(q + dq, lo, hi)
     else:
         raise ValueError(f"{stock_cls.__name__}: no arm pose reaches the hand's start pose {pos} (residual {np.linalg.norm(err):.2e})")
     return q
+
+
+def _dls_step(jac: np.ndarray, err: np.ndarray, damping: float = 1e-4) -> np.ndarray:
+    """The damped least-squares joint step ``J^T (J J^T + damping I)^-1 err``."""
+    jjt = jac @ jac.T + damping * np.eye(len(err))
+    step = np.zeros(len(err))
+    mujoco.mju_cholFactor(jjt, 0.0)  # 6x6 SPD solve in C: numpy's LAPACK call costs ~100x more here
+    mujoco.mju_cholSolve(step, jjt, err)
+    return jac.T @ step
 
 
 class HerdArm:
@@ -166,7 +199,7 @@ class HerdArm:
         root = self._elements["root_body"]
         prefix = self.naming_prefix
         length = forearm_length(self.target, self.alpha)
-        pos, quat = mount_home_pose(length)
+        pos, quat = mount_home_pose(self.stock, length)
         base = ET.SubElement(root, "body", name=f"{prefix}confinement_base", pos=_fmt(pos), quat=_fmt(quat))
         ET.SubElement(base, "inertial", pos="0 0 0", mass="1e-05", diaginertia="1e-10 1e-10 1e-10")
         values = morph(self.space, self.alpha)

@@ -6,7 +6,7 @@ embedded scene name or a DexYCB sequence folder, see ``herd_robosuite.tasks.scen
 **Placement.** A demonstration's states live in the table frame (table top
 z = 0): the forearm mount (origin of the six elbow joints), the hand's joints
 and the object's pose. Every herd robot starts its palm at the same pose in the
-robot base frame (``PALM_HOME_POS/QUAT``), so its mount at elbow joints 0 has a
+robot base frame (``PALM_HOME_POS/QUAT``, one home per arm), so its mount at elbow joints 0 has a
 fixed pose ``T_world_mount``; the table frame is put at
 ``T_world_table = T_world_mount · T_table_mount⁻¹`` and the table top at that
 height, centred under the table frame's origin. With the demonstration's elbow and hand joints the α = 0 robot's hand
@@ -206,7 +206,7 @@ class HerdDexYCB(ManipulationEnv):
         base_pos = np.array([float(v) for v in root.get("pos", "0 0 0").split()])
         base_quat = np.array([float(v) for v in root.get("quat", "1 0 0 0").split()])
         target = getattr(arm, "target", "sawyer")
-        mount_pos, mount_quat = mount_home_pose(forearm_length(target, 0.0))
+        mount_pos, mount_quat = mount_home_pose(type(arm), forearm_length(target, 0.0))
         self.base_to_world = pose_matrix(base_pos, base_quat)
         T_world_mount = self.base_to_world @ pose_matrix(mount_pos, mount_quat)
         self.mount0_to_world = T_world_mount  # where the alpha = 0 robot's mount is: the demonstration's frame

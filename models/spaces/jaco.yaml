@@ -9,15 +9,9 @@ target: jaco
 title: Jaco arm with the Jaco three-finger gripper
 robot: Jaco
 gripper: JacoThreeFingerGripper
-# The site the arm's controller tracks (see sawyer.yaml). Jaco keeps robosuite's `grip_site` for
-# now: its arm vibrates inside the confinement on the hand (null-space speeds ~1.5 rad/s, a
-# known defect), its experts learned that world with this reference, and a freed Jaco arm
-# cannot hold the hand yet either way. Switch to `control_site` with that fixed.
-arm_control_site: grip_site
-# Whether the arm's own readings are idle while it is confined (they are constant there if the
-# weld holds the arm still). Not for Jaco, for the same defect: its vibrating arm's readings carry
-# what the hand does, and its experts read them (zeroing them drops an expert from 1.0 to 0.0).
-arm_readings_idle_when_confined: false
+# The site the arm's controller tracks, and whether the arm's readings are idle while it is
+# confined: as in sawyer.yaml (the defaults), now that the Jaco's start pose is inside its joint
+# limits (robots.PALM_HOME_POS) and its welded arm holds still.
 
 fingers:
   th:
