@@ -95,10 +95,12 @@ def test_a_freed_arm_holds_still_under_the_neutral_action(task_env):
     set_alpha(env, 0.0)
 
 
-def _servo_drift(env, alpha_text: str) -> dict[str, float]:
-    """How far 10 steps of the neutral grip move each synchronised servo from its frozen value."""
-    action = _start_holding(env, alpha_text)
+def test_the_neutral_grip_holds_the_synchronised_joints_as_they_open(task_env):
+    """Half-way open, the synchronised servos under the neutral grip stay at their frozen value (within 2 % of the range)."""
+    env = task_env
     space = load_space(env.herd_target)
+    group = "synchronised_joints" if "synchronised_joints" in space.parameter_groups() else "finger_joint_ranges"
+    action = _start_holding(env, f"{group}=0.5")
     model, data = env.sim.model._model, env.sim.data._data
     prefix = env.robots[0].gripper["right"].naming_prefix
     specs = {s["name"]: s for f in space.fingers.values() for s in f["sync"]}
@@ -106,36 +108,11 @@ def _servo_drift(env, alpha_text: str) -> dict[str, float]:
         data.qpos[model.joint(prefix + name).qposadr[0]] = spec["frozen"]
     for _ in range(10):
         env.step(action)
-    # the actuated ones; their distal partners follow the coupling
-    drift = {name: abs(data.qpos[model.joint(prefix + name).qposadr[0]] - spec["frozen"])
-             for name, spec in specs.items() if "ctrlrange" in spec}
+    for name, spec in specs.items():
+        if "ctrlrange" in spec:  # the actuated ones; their distal partners follow the coupling
+            joint = model.joint(prefix + name)
+            assert abs(data.qpos[joint.qposadr[0]] - spec["frozen"]) < 0.02 * np.ptp(model.jnt_range[joint.id]), name
     set_alpha(env, 0.0)
-    return drift
-
-
-def test_the_neutral_grip_holds_the_synchronised_joints_as_they_open(task_env):
-    """Half-way open, the synchronised servos under the neutral grip stay where the path says.
-
-    Sawyer: at their frozen value (within 2 % of the range). Jaco: the stock gripper's
-    distal coupling pulls its servos 0.41 rad from the frozen pose (robosuite's own
-    coupling does it), and the coupling opens with the joints, so half-way open the pull
-    is about half of the stock one, never the whole of it at once.
-    """
-    env = task_env
-    if env.herd_target == "sawyer":
-        model = env.sim.model._model
-        prefix = env.robots[0].gripper["right"].naming_prefix
-        drift = _servo_drift(env, "synchronised_joints=0.5")
-        set_alpha(env, load_space("sawyer").parse_alpha("synchronised_joints=0.5"))
-        for name, value in drift.items():
-            assert value < 0.02 * np.ptp(model.jnt_range[model.joint(prefix + name).id]), name
-        set_alpha(env, 0.0)
-    else:
-        frozen, half, stock = (_servo_drift(env, f"finger_joint_ranges={p}") for p in (0.0, 0.5, 1.0))
-        for name in stock:
-            assert frozen[name] < 1e-3, name
-            assert stock[name] > 0.2, name  # the stock coupling's pull is real
-            assert 0.3 * stock[name] < half[name] < 0.7 * stock[name], name
 
 
 def test_idle_parts_of_the_hand_and_of_a_freed_robot():

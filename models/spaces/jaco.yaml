@@ -20,9 +20,9 @@ fingers:
     sync:
       - {name: th_sync, host: thbase, type: hinge, axis: [1, 0, 0], stock_joint: joint_thumb, stock_ref: 1.1,
          range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
-         forcerange: [-0.3, 0.3], damping: 0.15}
+         forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: th_sync_distal, host: thhub, type: hinge, axis: [-1, 0, 0], stock_joint: joint_thumb_distal, stock_ref: -0.5,
-         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1}
+         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
     tendon: {name: thumb_cpl, coef: [0.4, -0.4], range: [-5, 5], stiffness: 3.0, springlength: 0.2, frictionloss: 0.4}
     geoms:
       - {host: thbase, name: thumb_proximal_collision, type: box, size: [0.01324, 0.01147, 0.02898], pos: [0, -0.00806, 0.02162], quat: [0.707106, 0.00075, -0.000682, 0.707106]}
@@ -33,17 +33,17 @@ fingers:
       - {host: thbase, mesh: finger_proximal, pos: [0, 0, 0], quat: [0.707123, 0, -0.707090, 0], rgba: [0.88, 0.86, 0.86, 1]}
       - {host: thdistal, mesh: finger_distal, pos: [0, 0, 0], quat: [0.707123, 0, -0.707090, 0], rgba: [0.88, 0.86, 0.86, 1]}
     inertials:
-      thbase: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
-      thdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
+      thbase: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
+      thdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
   ff:
     stock_body: index_proximal
     tip: {stock_body: index_distal, pos: [0.0, -0.0015, 0.023]}   # centre of index_pad_collision
     sync:
       - {name: ff_sync, host: ffknuckle, type: hinge, axis: [-1, 0, 0], stock_joint: joint_index, stock_ref: 1.1,
          range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
-         forcerange: [-0.3, 0.3], damping: 0.15}
+         forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: ff_sync_distal, host: ffmiddle, type: hinge, axis: [1, 0, 0], stock_joint: joint_index_distal, stock_ref: -0.5,
-         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1}
+         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
     tendon: {name: index_12_cpl, coef: [0.4, -0.4], range: [-5, 5], stiffness: 3.0, springlength: 0.2, frictionloss: 0.4}
     geoms:
       - {host: ffknuckle, name: index_proximal_collision, type: box, size: [0.01324, 0.01147, 0.02898], pos: [0, 0.00806, 0.02162], quat: [-0.706543, 0.000435, 0.000997, 0.70767]}
@@ -54,17 +54,17 @@ fingers:
       - {host: ffknuckle, mesh: finger_proximal, pos: [0, 0, 0], quat: [5.63312174e-04, 7.06824957e-01, -5.62863772e-04, 7.07388045e-01], rgba: [0.88, 0.86, 0.86, 1]}
       - {host: ffdistal, mesh: finger_distal, pos: [0, 0, 0], quat: [5.63312174e-04, 7.06824957e-01, -5.62863772e-04, 7.07388045e-01], rgba: [0.88, 0.86, 0.86, 1]}
     inertials:
-      ffknuckle: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
-      ffdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
+      ffknuckle: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
+      ffdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
   rf:
     stock_body: pinky_proximal
     tip: {stock_body: pinky_distal, pos: [0.0, -0.0015, 0.023]}   # centre of pinky_pad_collision
     sync:
       - {name: rf_sync, host: rfknuckle, type: hinge, axis: [-1, 0, 0], stock_joint: joint_pinky, stock_ref: 1.1,
          range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
-         forcerange: [-0.3, 0.3], damping: 0.15}
+         forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: rf_sync_distal, host: rfmiddle, type: hinge, axis: [1, 0, 0], stock_joint: joint_pinky_distal, stock_ref: -0.5,
-         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1}
+         range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
     tendon: {name: pinky_12_cpl, coef: [0.4, -0.4], range: [-5, 5], stiffness: 3.0, springlength: 0.2, frictionloss: 0.4}
     geoms:
       - {host: rfknuckle, name: pinky_proximal_collision, type: box, size: [0.01324, 0.01147, 0.02898], pos: [0, 0.00806, 0.02162], quat: [-0.706543, 0.000435, 0.000997, 0.70767]}
@@ -75,8 +75,8 @@ fingers:
       - {host: rfknuckle, mesh: finger_proximal, pos: [0, 0, 0], quat: [5.63312174e-04, 7.06824957e-01, -5.62863772e-04, 7.07388045e-01], rgba: [0.88, 0.86, 0.86, 1]}
       - {host: rfdistal, mesh: finger_distal, pos: [0, 0, 0], quat: [5.63312174e-04, 7.06824957e-01, -5.62863772e-04, 7.07388045e-01], rgba: [0.88, 0.86, 0.86, 1]}
     inertials:
-      rfknuckle: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
-      rfdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08]}
+      rfknuckle: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
+      rfdistal: {mass: 0.01, diaginertia: [7.89997e-07, 7.89997e-07, 8.0e-08], pos: [0.022, 0, 0], quat: [1, 0, 0, 0]}
 
 palm:
   geoms:
