@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 import torch
+from robosuite.models.robots import Jaco, Sawyer
 
 from herd_robosuite.evolution import make_env, set_alpha
 from herd_robosuite.learning.hand_task import HandTaskFactory
@@ -9,6 +10,7 @@ from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.policies import GaussianMLPPolicy
+from herd_robosuite.models.robots import _arm_kinematics, arm_start_qpos, forearm_length
 from herd_robosuite.models.space import load_space
 from herd_robosuite.tasks.dexycb_env import quat_angle
 
@@ -84,15 +86,30 @@ def _start_holding(env, alpha_text: str):
     return action
 
 
-def test_a_freed_arm_holds_still_under_the_neutral_action(task_env):
-    """Elbow at 0.05: the confinement box is open (7.5 cm); the hand's weight must not push the arm through it."""
+@pytest.mark.parametrize("alpha_text", ["0", "elbow=0.05"])
+def test_the_arm_holds_still_under_the_neutral_action(task_env, alpha_text):
+    """Welded on the hand (alpha 0) and freed (elbow 0.05: the confinement box is open, 7.5 cm):
+    neither the hand's weight nor a joint limit moves the arm."""
     env = task_env
-    action = _start_holding(env, "elbow=0.05")
+    action = _start_holding(env, alpha_text)
     start = env.sim.data.xpos[env._eef_body_id].copy()
+    arm = env.robots[0]._ref_joint_vel_indexes
     for _ in range(20):
         env.step(action)
     assert np.linalg.norm(env.sim.data.xpos[env._eef_body_id] - start) < 5e-3
+    assert np.abs(env.sim.data.qvel[arm]).max() < 0.05
     set_alpha(env, 0.0)
+
+
+@pytest.mark.parametrize("stock", [Sawyer, Jaco])
+def test_the_arm_starts_inside_its_joint_limits_for_every_forearm(stock):
+    """From the hand's forearm (0.43 m) to none (the gripper): every start joint clear of its limits."""
+    model, _ = _arm_kinematics(stock)
+    lo, hi = model.jnt_range[: model.nq].T
+    limited = model.jnt_limited[: model.nq].astype(bool)
+    for length in np.linspace(0.0, forearm_length(stock.__name__.lower(), 0.0), 12):
+        q = arm_start_qpos(stock, float(length))
+        assert np.all((q[limited] >= lo[limited] + 0.019) & (q[limited] <= hi[limited] - 0.019)), (stock, length)
 
 
 def test_the_neutral_grip_holds_the_synchronised_joints_as_they_open(task_env):
