@@ -1,4 +1,5 @@
 """The stock-robot adapter: robosuite's stock Sawyer/Jaco with the alpha = 1 robot's observation and action."""
+import mujoco
 import numpy as np
 import pytest
 
@@ -55,21 +56,32 @@ def test_the_grip_command_gives_the_stock_servos_the_alpha_1_servos_targets(pair
         np.testing.assert_allclose(stock_ctrl, herd_ctrl, atol=1e-9)
 
 
-def test_the_stock_sawyer_moves_as_the_alpha_1_robot_under_the_same_actions(pair):
-    """Arm and fingers together, 40 steps of random actions: the observations stay together."""
+def test_the_stock_robot_moves_as_the_alpha_1_robot_under_the_same_actions(pair):
+    """Arm and fingers together, 40 steps of random actions: the observations stay together.
+
+    The actions start right above the object. The alpha = 1 Jaco's collision geoms are
+    boxes fitted to the stock gripper's meshes, so touching the object pushes the two
+    apart by millimetres; its dynamics are compared with contacts off in both.
+    """
     target, herd, stock = pair
+    models = [env.sim.model._model for env in (herd.env, stock.env)]
+    flags = [m.opt.disableflags for m in models]
     if target == "jaco":
-        pytest.skip("the alpha = 1 Jaco's fingers are not the stock fingers dynamically (the closed-loop tendon "
-                    "coupling differs); its observation at one state is checked above")
-    obs_herd, _ = herd.reset_to_state(0)
-    obs_stock, _ = stock.reset_to_state(0)
-    rng = np.random.default_rng(0)
-    for _ in range(40):
-        action = 0.3 * rng.uniform(-1, 1, herd.action_space.shape)
-        obs_herd, *_ = herd.step(action)
-        obs_stock, *_ = stock.step(action)
+        for m in models:
+            m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    try:
+        obs_herd, _ = herd.reset_to_state(0)
+        obs_stock, _ = stock.reset_to_state(0)
+        rng = np.random.default_rng(0)
+        for _ in range(40):
+            action = 0.3 * rng.uniform(-1, 1, herd.action_space.shape)
+            obs_herd, *_ = herd.step(action)
+            obs_stock, *_ = stock.step(action)
+    finally:
+        for m, f in zip(models, flags):
+            m.opt.disableflags = f
     slices = herd.observable_slices()
-    for name in ("robot0_eef_pos", "palm_pos", "object_pos"):
+    for name in ("robot0_eef_pos", "palm_pos") + (("object_pos",) if target == "sawyer" else ()):
         np.testing.assert_allclose(obs_stock[slices[name]], obs_herd[slices[name]], atol=2e-3, err_msg=name)
     np.testing.assert_allclose(obs_stock[slices["robot0_gripper_qpos"]], obs_herd[slices["robot0_gripper_qpos"]],
                                atol=1e-3)
