@@ -53,7 +53,6 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import os
 import time
 from dataclasses import asdict, dataclass, field, fields, replace
@@ -66,7 +65,7 @@ from herd_robosuite import deps
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
-from herd_robosuite.learning.logging_utils import CsvLog
+from herd_robosuite.learning.logging_utils import CsvLog, ScalarLog
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
 from herd_robosuite.learning.sampler import Sampler
@@ -427,9 +426,7 @@ class Evolution:
             if cfg.resume and self.checkpoint_path.exists():
                 self.load_checkpoint()
             log = CsvLog(self.run_dir / PROGRESS, keep_iterations_below=self.state.batch)
-            from torch.utils.tensorboard import SummaryWriter
-
-            writer = SummaryWriter(str(self.run_dir / "tensorboard"), purge_step=self.state.batch or None)
+            scalars = ScalarLog(self.run_dir / "tensorboard", "evolve", purge_step=self.state.batch)
             bar = tqdm(total=None, disable=not cfg.progress, unit="batch", desc=f"evolve {cfg.method}",
                        dynamic_ncols=True, initial=self.state.batch)
             try:
@@ -449,11 +446,7 @@ class Evolution:
                     st.wall_s += time.perf_counter() - start
                     row["wall_s"] = st.wall_s
                     log.write({name: row.get(name, "") for name in PROGRESS_FIELDS})
-                    row.pop("iteration")
-                    for key, value in row.items():
-                        if isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value):
-                            writer.add_scalar(f"evolve/{key}", value, st.batch - 1)
-                    writer.flush()
+                    scalars.write(row, st.batch - 1)
                     self.save_checkpoint()
                     _write_path(self.run_dir / PATH, st.path, self.space.names)
                     bar.set_postfix({"round": st.round, "|goal-a|": f"{row['distance']:.3f}",
@@ -461,7 +454,7 @@ class Evolution:
                     bar.update(1)
             finally:
                 bar.close()
-                writer.close()
+                scalars.close()
             if self.state.phase == "capped" and self.state.success_target is None:
                 start = time.perf_counter()
                 self.state.success_target = self._evaluate_goal(_call_seed(cfg.seed, self.state.batch))

@@ -45,6 +45,29 @@ class CsvLog:
             handle.flush()
 
 
+class ScalarLog:
+    """TensorBoard scalars of one dict per iteration under ``prefix/``: its finite numbers (flags as 0/1), flushed each time.
+
+    ``purge_step`` is the first iteration a resumed run writes again: TensorBoard
+    drops the events a killed run logged past its checkpoint.
+    """
+
+    def __init__(self, log_dir: str | os.PathLike, prefix: str, purge_step: int = 0):
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.prefix = prefix
+        self.writer = SummaryWriter(str(log_dir), purge_step=purge_step or None)
+
+    def write(self, row: dict, step: int, skip: tuple[str, ...] = ("iteration",)) -> None:
+        for key, value in row.items():
+            if key not in skip and isinstance(value, (int, float)) and math.isfinite(value):
+                self.writer.add_scalar(f"{self.prefix}/{key}", value, step)
+        self.writer.flush()
+
+    def close(self) -> None:
+        self.writer.close()
+
+
 def read_csv(path: str | os.PathLike) -> list[dict]:
     with open(path, newline="") as handle:
         return list(csv.DictReader(handle))

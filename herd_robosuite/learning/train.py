@@ -29,7 +29,7 @@ import torch
 
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
-from herd_robosuite.learning.logging_utils import CsvLog, plot_learning_curve
+from herd_robosuite.learning.logging_utils import CsvLog, ScalarLog, plot_learning_curve
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
 from herd_robosuite.learning.sampler import Sampler
@@ -326,11 +326,7 @@ class Trainer:
             if cfg.resume and self.checkpoint_path.exists():
                 self.load_checkpoint()
             log = CsvLog(self.run_dir / LOG, keep_iterations_below=self.iteration)
-            writer = None
-            if cfg.tensorboard:
-                from torch.utils.tensorboard import SummaryWriter
-
-                writer = SummaryWriter(str(self.run_dir / "tensorboard"), purge_step=self.iteration or None)
+            scalars = ScalarLog(self.run_dir / "tensorboard", "npg", purge_step=self.iteration) if cfg.tensorboard else None
             bar = tqdm(total=cfg.n_iterations, initial=self.iteration, disable=not cfg.progress, unit="it",
                        desc="NPG", dynamic_ncols=True)
             row: dict = {}
@@ -344,11 +340,8 @@ class Trainer:
                     self.elapsed_s += time.perf_counter() - start
                     row["wall_s"] = self.elapsed_s
                     log.write(row)
-                    if writer is not None:
-                        for key, value in row.items():
-                            if key != "iteration" and isinstance(value, (int, float)) and not math.isnan(value):
-                                writer.add_scalar(f"npg/{key}", value, row["iteration"])
-                        writer.flush()
+                    if scalars is not None:
+                        scalars.write(row, row["iteration"])
                     self.save_checkpoint()
                     postfix = {"return": f"{row['return_mean']:.1f}"}
                     if not math.isnan(row["success_rate"]):
@@ -365,8 +358,8 @@ class Trainer:
                         curve = plot_learning_curve(log.path, self.run_dir / CURVE)
             finally:
                 bar.close()
-                if writer is not None:
-                    writer.close()
+                if scalars is not None:
+                    scalars.close()
             if log.path.exists() and cfg.plot_every:
                 curve = plot_learning_curve(log.path, self.run_dir / CURVE)
         finally:
