@@ -97,8 +97,8 @@ def test_resume_after_kill_follows_the_same_path(reference, tmp_path):
     process = subprocess.Popen(command, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and process.poll() is None:
-        if (run_dir / PROGRESS).exists() and len((run_dir / PROGRESS).read_text().splitlines()) >= 2:
-            break  # one batch checkpointed, the next one running
+        if (run_dir / CHECKPOINT).exists():
+            break  # one batch checkpointed (its progress row is written just before), the next one running
         time.sleep(0.2)
     assert process.poll() is None, process.stderr.read().decode()[-2000:]
     os.killpg(process.pid, signal.SIGKILL)
