@@ -46,11 +46,16 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
     return target, method, jacobian
 
 
+def _write_json(path: Path, data) -> None:
+    """Write ``data`` as JSON atomically (a reader never sees half a file)."""
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(data, indent=2) + "\n")
+    os.replace(tmp, path)
+
+
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r["seed"]))
-    tmp = RESULTS / "evolution.json.tmp"
-    tmp.write_text(json.dumps(rows, indent=2) + "\n")
-    os.replace(tmp, RESULTS / "evolution.json")
+    _write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
@@ -72,6 +77,7 @@ def in_progress() -> list[dict]:
     """Runs under ``evolution_runs/`` that have not finished, as their checkpoints stand."""
     import numpy as np
 
+    from herd_robosuite.learning.evolve import timing_fractions
     from herd_robosuite.learning.serialization import read_tensors
 
     out = []
@@ -80,7 +86,8 @@ def in_progress() -> list[dict]:
         st, cfg = meta["state"], meta["config"]
         if st["phase"] not in ("path", "goal"):
             continue
-        alpha, timings = np.asarray(st["alpha"]), st["timings"]
+        alpha = np.asarray(st["alpha"])
+        overhead, switch = timing_fractions(st["timings"], st["wall_s"], max(1, cfg["workers"] or 2))
         out.append({"run": checkpoint.parent.name, "method": cfg["method"], "target": cfg["target"],
                     "jacobian": cfg["jacobian"] if cfg["method"] == "deps" else None, "preset": cfg["preset"],
                     "step_metric": cfg["step_metric"], "seed": cfg["seed"], "phase": st["phase"],
@@ -88,17 +95,14 @@ def in_progress() -> list[dict]:
                     "wall_s": round(st["wall_s"], 1), "distance": round(float(np.linalg.norm(1.0 - alpha)), 3),
                     "alpha_mean": round(float(alpha.mean()), 3), "alpha_min": round(float(alpha.min()), 3),
                     "alpha_max": round(float(alpha.max()), 3),
-                    "overhead_fraction": round(1.0 - (timings["sample_s"] + timings["update_s"]) / st["wall_s"], 5),
-                    "switch_fraction": round(timings["switch_s"] / (max(1, cfg["workers"] or 2) * st["wall_s"]), 5)})
+                    "overhead_fraction": round(overhead, 5), "switch_fraction": round(switch, 5)})
     return out
 
 
 def report() -> None:
     """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``."""
     rows = in_progress()
-    tmp = RESULTS / "evolution_in_progress.json.tmp"
-    tmp.write_text(json.dumps(rows, indent=2) + "\n")
-    os.replace(tmp, RESULTS / "evolution_in_progress.json")
+    _write_json(RESULTS / "evolution_in_progress.json", rows)
     finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     write_tables(finished)
     lines = ["", "## In progress (resumable; the checkpoints are committed)", "",

@@ -214,6 +214,15 @@ class EvolveState:
     timings: dict = field(default_factory=lambda: {"sample_s": 0.0, "update_s": 0.0, "switch_s": 0.0})
 
 
+def timing_fractions(timings: dict, wall_s: float, n_workers: int) -> tuple[float | None, float | None]:
+    """The evolution's overhead: main-process time outside sampling and NPG, and the workers'
+    time moving their envs between robots, as fractions of the wall time (None before any)."""
+    if wall_s <= 0:
+        return None, None
+    return (1.0 - (timings["sample_s"] + timings["update_s"]) / wall_s,
+            timings["switch_s"] / (n_workers * wall_s))
+
+
 class Evolution:
     """Runs :class:`EvolveConfig`; use :func:`evolve` unless you need the pieces."""
 
@@ -469,7 +478,7 @@ class Evolution:
 
     def _summary(self) -> dict:
         cfg, st = self.config, self.state
-        measured = st.timings["sample_s"] + st.timings["update_s"]
+        overhead, switch = timing_fractions(st.timings, st.wall_s, self.sampler.n_workers)
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
@@ -479,8 +488,8 @@ class Evolution:
             "policy": str(self.run_dir / POLICY),
             # Main-process time outside sampling and NPG (checkpoints, the Jacobian's fit, bookkeeping),
             # and the workers' time moving their envs between robots, as fractions of the wall time.
-            "overhead_fraction": None if st.wall_s <= 0 else round(1.0 - measured / st.wall_s, 4),
-            "switch_fraction": None if st.wall_s <= 0 else round(st.timings["switch_s"] / (self.sampler.n_workers * st.wall_s), 5),
+            "overhead_fraction": None if overhead is None else round(overhead, 4),
+            "switch_fraction": None if switch is None else round(switch, 5),
             "success_stock": None,
         }
         if cfg.stock_episodes and st.phase in ("done", "capped"):
