@@ -26,13 +26,15 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "max_steps", "status", "steps",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "command")
 
 
-def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str) -> str:
-    parts = [target, method] + ([jacobian] if method == "deps" else []) + [preset, metric, f"seed{seed}"]
+def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
+              gate: str = "sampled") -> str:
+    parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
+             + (["gate-mean"] if gate == "mean" else []) + [f"seed{seed}"])
     return "-".join(parts)
 
 
@@ -54,20 +56,23 @@ def _write_json(path: Path, data) -> None:
 
 
 def write_tables(rows: list[dict]) -> None:
-    rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r["seed"]))
+    rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
+                                         r["seed"]))
     _write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
-             "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first.", "",
-             "| target | method | jacobian | preset | metric | seed | status | steps | wall (min) | rounds | "
+             "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
+             "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
+             "(`herd evolve --gate`).", "",
+             "| target | method | jacobian | preset | metric | gate | seed | status | steps | wall (min) | rounds | "
              "success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r['seed']} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
+                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
     lines += ["", "Commands: each row's `command` in evolution.json."]
     (RESULTS / "evolution.md").write_text("\n".join(lines) + "\n")
@@ -90,6 +95,7 @@ def in_progress() -> list[dict]:
         overhead, switch = timing_fractions(st["timings"], st["wall_s"], max(1, cfg["workers"] or 2))
         out.append({"run": checkpoint.parent.name, "method": cfg["method"], "target": cfg["target"],
                     "jacobian": cfg["jacobian"] if cfg["method"] == "deps" else None, "preset": cfg["preset"],
+                    "gate": cfg.get("gate", "sampled"),
                     "step_metric": cfg["step_metric"], "seed": cfg["seed"], "phase": st["phase"],
                     "rounds": st["round"], "batches": st["batch"], "npg_updates": st["updates"], "steps": st["steps"],
                     "wall_s": round(st["wall_s"], 1), "distance": round(float(np.linalg.norm(1.0 - alpha)), 3),
@@ -126,6 +132,8 @@ def main() -> int:
                         help="only write the unfinished runs' state (evolution_in_progress.json, evolution.md)")
     parser.add_argument("--preset", default="default")
     parser.add_argument("--step-metric", default=None, choices=("l2", "linf"))
+    parser.add_argument("--gate", default=None, choices=("sampled", "mean"),
+                        help="what passes the thresholds (herd evolve --gate; default: the preset's, sampled)")
     parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
     parser.add_argument("--max-steps", type=int, default=600_000)
     parser.add_argument("--workers", type=int, default=2)
@@ -140,10 +148,10 @@ def main() -> int:
         target, method, jacobian = parse_cell(text)
         for seed in args.seed or [0]:
             config = config_from_preset(args.preset, target=target, method=method, seed=seed,
-                                        jacobian=jacobian, step_metric=args.step_metric, max_steps=args.max_steps,
+                                        jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
                                         workers=args.workers, progress=True, run_dir="unused")
             name = cell_name(target, method, jacobian if method == "deps" else None, args.preset, seed,
-                             config.step_metric)
+                             config.step_metric, config.gate)
             run_dir = RUNS / name
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
             print(f"== {name} ({'resuming' if config.resume else 'new'})", flush=True)
@@ -152,12 +160,13 @@ def main() -> int:
             command = (f"herd evolve --target {target} --method {method} --preset {args.preset} --seed {seed} "
                        f"--max-steps {args.max_steps} --workers {args.workers}"
                        + (f" --jacobian {jacobian}" if method == "deps" else "")
-                       + (f" --step-metric {args.step_metric}" if args.step_metric else ""))
+                       + (f" --step-metric {args.step_metric}" if args.step_metric else "")
+                       + (f" --gate {args.gate}" if args.gate else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
             same = lambda r: all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
-                                                             "step_metric"))
+                                                             "step_metric", "gate"))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -168,3 +168,27 @@ def test_only_a_finished_evolution_is_shipped(reference):
     assert result["status"] == "capped"
     with pytest.raises(ValueError, match="did not finish"):
         ship_evolved(run_dir, command="herd evolve --preset quick")
+
+
+def test_the_mean_gate_passes_a_robot_whose_mean_succeeds_where_sampled_actions_fail(tmp_path):
+    """--gate mean judges the policy as deployed: noise that ruins every sampled grasp does not hold it back."""
+    import torch
+
+    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.policies import load_policy, save_policy
+
+    noisy = load_policy(shipped_expert("008_pudding_box_synthetic", "sawyer"))
+    with torch.no_grad():
+        noisy.log_std.fill_(0.5)  # a standard deviation of 1.6 in every action: no sampled episode grasps
+    save_policy(noisy, tmp_path / "noisy.safetensors")
+    results = {}
+    for gate in ("sampled", "mean"):
+        run_dir = tmp_path / gate
+        results[gate] = evolve(_quick(run_dir, gate=gate, max_steps=1, initial_policy=str(tmp_path / "noisy.safetensors")))
+        with open(run_dir / PROGRESS, newline="") as handle:
+            results[gate]["rows"] = list(csv.DictReader(handle))
+    sampled, mean = results["sampled"], results["mean"]
+    assert sampled["rounds"] == 0 and float(sampled["rows"][0]["success_rate"]) < 0.667
+    assert sampled["npg_updates"] == 1
+    assert mean["rounds"] == 1 and float(mean["rows"][0]["success_rate"]) == 1.0
+    assert mean["npg_updates"] == 0 and mean["gate"] == "mean"

@@ -18,7 +18,7 @@ def _evolve(args: argparse.Namespace) -> int:
         step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
         jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
-        episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
+        gate=args.gate, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
     if args.preset == "quick" and not args.json:
@@ -45,7 +45,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     from herd_robosuite.deps import STEP_METRICS
-    from herd_robosuite.learning.evolve import JACOBIAN_MODES, METHODS, PRESETS
+    from herd_robosuite.learning.evolve import GATES, JACOBIAN_MODES, METHODS, PRESETS
     from herd_robosuite.models.space import TARGETS
 
     ev = subparsers.add_parser(
@@ -72,6 +72,9 @@ def register(subparsers) -> None:
     ev.add_argument("--range-shrink", type=float, help="sample range factor per passing batch (Table 3: 0.995)")
     ev.add_argument("--success-threshold", type=float, help="success q that passes a robot (Table 3: 0.667)")
     ev.add_argument("--goal-success", type=float, help="success required on the target robot (default 0.8)")
+    ev.add_argument("--gate", choices=GATES,
+                    help="what must reach the thresholds: sampled (the training batch's success, default) or "
+                         "mean (the policy's mean action on the same robots, the policy as deployed)")
     ev.add_argument("--episodes", type=int, help="episodes per NPG batch (Table 3: 12)")
     ev.add_argument("--step-size", type=float, help="NPG normalised step (paper 1e-4, default 0.1)")
     ev.add_argument("--eval-episodes", type=int, help="deterministic episodes of the evaluation on the target robot")

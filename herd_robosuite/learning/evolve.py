@@ -34,6 +34,20 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    deterministic policy is evaluated there (``eval_episodes``), and the run ends
    only when that evaluation reaches 0.8 too. It is never taken from an earlier probe.
 
+**What passes a threshold** (``gate``). ``sampled`` (the default): the success
+of the training batch itself, actions drawn from the policy's Gaussian. Those
+are the episodes NPG learns from, so nothing is paid twice, but the exploration
+noise (a standard deviation of about 0.25 in every action) drops many grasps
+the policy's mean makes: an evolved policy whose mean succeeds on its robot can
+sit at 0.2-0.4 sampled success for dozens of updates. ``mean`` (an option with
+its own rows in the results): the policy's mean action on the same 12 robots
+decides, the success of the policy as it is deployed, and of the Jacobian's
+signal too (72 deterministic episodes: success then varies with the robot
+alone). A batch that fails is followed by a sampled batch on the same robots
+for NPG, so a failing batch costs two, and the deterministic episodes are never
+training data. At the goal, the deterministic evaluation is the test, then a
+sampled batch when it fails.
+
 Baselines run in the same loop, with the same thresholds and the same NPG:
 ``finetune`` starts at the goal with the expert; ``scratch`` starts at the goal
 with a fresh policy and the expert's reverse curriculum along the
@@ -74,6 +88,7 @@ from herd_robosuite.learning.train import _call_seed, batch_summary, learner_sta
 
 METHODS = ("deps", "linear", "finetune", "scratch")
 JACOBIAN_MODES = ("every-round", "on-failure")
+GATES = ("sampled", "mean")
 PHASES = ("path", "goal", "done", "capped")
 CHECKPOINT = "evolution.safetensors"
 POLICY = "policy.safetensors"
@@ -83,7 +98,7 @@ SUMMARY = "evolution.json"
 # The columns of progress.csv, one row per batch; a value a batch does not have is left empty.
 PROGRESS_FIELDS = ("iteration", "kind", "phase", "round", "episodes", "steps", "steps_total", "return_mean",
                    "return_std", "return_min", "return_max", "length_mean", "success_rate", "distance",
-                   "sample_range", "jacobian_success", "jacobian_norm", "evaluation", "curriculum_index", "kl",
+                   "sample_range", "train_success", "jacobian_success", "jacobian_norm", "evaluation", "curriculum_index", "kl",
                    "grad_norm", "mean_std", "wall_s")
 
 
@@ -103,6 +118,8 @@ class EvolveConfig:
     :param range_shrink: lam_1 (Table 3: 0.995), r's factor per batch that reaches ``success_threshold``.
     :param success_threshold: q (Table 3: 0.667).
     :param goal_success: success required on the target robot (0.8).
+    :param gate: what passes ``success_threshold`` and ``goal_success``: ``"sampled"`` (the training
+        batch's success) or ``"mean"`` (the policy's mean action on the same robots; module docstring).
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
@@ -128,6 +145,7 @@ class EvolveConfig:
     range_shrink: float = 0.995
     success_threshold: float = 0.667
     goal_success: float = 0.8
+    gate: str = "sampled"
     episodes: int = 12
     horizon: int = 200
     step_size: float = 0.1
@@ -147,6 +165,7 @@ class EvolveConfig:
             (self.method in METHODS, f"method must be one of {METHODS}, got {self.method!r}"),
             (self.step_metric in deps.STEP_METRICS, f"step_metric must be one of {deps.STEP_METRICS}, got {self.step_metric!r}"),
             (self.jacobian in JACOBIAN_MODES, f"jacobian must be one of {JACOBIAN_MODES}, got {self.jacobian!r}"),
+            (self.gate in GATES, f"gate must be one of {GATES}, got {self.gate!r}"),
             (self.step > 0, f"the step must be > 0, got {self.step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
             (0 < self.range_shrink <= 1, f"range_shrink must lie in (0, 1], got {self.range_shrink}"),
@@ -163,7 +182,7 @@ class EvolveConfig:
     # Settings a resumed run must share with its checkpoint (the others may change, e.g. workers).
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
-                 "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy")
+                 "gate", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy")
 
     def summary(self) -> dict:
         return {spec.name: getattr(self, spec.name) for spec in fields(self)}
@@ -306,7 +325,9 @@ class Evolution:
     def load_checkpoint(self) -> None:
         tensors, meta = read_tensors(self.checkpoint_path, kind="evolution-checkpoint")
         saved, now = meta["config"], self.config.summary()
-        changed = [k for k in EvolveConfig.PATH_KEYS if saved.get(k) != now.get(k)]
+        # A setting a checkpoint predates (``gate``) ran at its default.
+        saved = {k: saved.get(k, getattr(EvolveConfig, k, None)) for k in EvolveConfig.PATH_KEYS}
+        changed = [k for k in EvolveConfig.PATH_KEYS if saved[k] != now.get(k)]
         if changed:
             raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
                              + ", ".join(f"{k} {saved.get(k)!r} -> {now.get(k)!r}" for k in changed))
@@ -361,10 +382,14 @@ class Evolution:
         alpha = np.asarray(st.alpha)
         robots = self._neighbours(cfg.episodes, seed, stream=1)
         self._hold_idle(_farthest(alpha, self.goal, st.sample_range))
-        episodes = self._sample(robots, seed)
+        mean_gate = cfg.gate == "mean"
+        episodes = self._sample(robots, seed, deterministic=mean_gate)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
         if not passes(success, cfg.success_threshold):
+            if mean_gate:  # the deterministic episodes decided; NPG learns from sampled ones on the same robots
+                episodes = self._sample(robots, seed + 3)
+                row["train_success"] = batch_summary(episodes)["success_rate"]
             row.update(self._update(episodes, seed))
             st.round_failed = st.round_failed or st.probing
             st.probing = False
@@ -373,7 +398,7 @@ class Evolution:
         jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
         if cfg.method == "deps" and (cfg.jacobian == "every-round" or st.round_failed or jacobian is None):
             extra = self._neighbours(cfg.jacobian_samples - cfg.episodes, seed, stream=2)
-            more = self._sample(extra, seed + 1) if len(extra) else []
+            more = self._sample(extra, seed + 1, deterministic=mean_gate) if len(extra) else []
             offsets = np.vstack([robots, extra]) - alpha
             signal = np.array([float(ep.success) for ep in list(episodes) + list(more)])
             jacobian, _ = deps.fit_jacobian(offsets, signal)
@@ -395,16 +420,25 @@ class Evolution:
         """One batch of step 5 on the target robot; the run ends once the evaluation there reaches ``goal_success``."""
         cfg, st = self.config, self.state
         self._hold_idle(self.goal)
-        robots = np.tile(self.goal, (cfg.episodes, 1))
         curriculum = self.curriculum is not None
+        at_start = not curriculum or self.curriculum.at_initial_state
+        evaluation = None
+        if cfg.gate == "mean" and at_start:  # the evaluation is the test; a sampled batch only when it fails
+            evaluation = st.success_target = self._evaluate_goal(seed)
+            if passes(evaluation, cfg.goal_success):
+                self._record_round(evaluation, failed_probe=False)
+                st.phase = "done"
+                return {"kind": "goal", "evaluation": evaluation, "success_rate": evaluation}
+        robots = np.tile(self.goal, (cfg.episodes, 1))
         episodes = self._sample(robots, seed, curriculum=curriculum)
         row = {"kind": "goal", **batch_summary(episodes)}
         success = row["success_rate"]
-        at_start = not curriculum or self.curriculum.at_initial_state
+        if evaluation is not None:
+            row.update(evaluation=evaluation, train_success=success)
         if curriculum:
             row["curriculum_index"] = self.curriculum.start_index
             self.curriculum.update(success, st.batch)
-        if at_start and passes(success, cfg.goal_success):
+        if evaluation is None and at_start and passes(success, cfg.goal_success):
             row["evaluation"] = st.success_target = self._evaluate_goal(seed)
             if passes(st.success_target, cfg.goal_success):
                 self._record_round(st.success_target, failed_probe=False)
@@ -482,7 +516,7 @@ class Evolution:
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
-            "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
+            "gate": cfg.gate, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
