@@ -30,8 +30,17 @@ def emit(result: dict, as_json: bool) -> None:
             print(f"{key}: {value}")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the one-line error every other user mistake gets (``herd: error: ...``, exit 2)."""
+
+    def error(self, message: str):
+        command = self.prog.removeprefix("herd").strip()
+        hint = f"; see herd {command} --help" if command else "; see herd --help"
+        self.exit(2, f"herd: error: {command + ': ' if command else ''}{message}{hint}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="herd", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="herd", description=__doc__.splitlines()[0])
     subparsers = parser.add_subparsers(dest="command", required=True)
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)

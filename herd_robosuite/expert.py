@@ -133,7 +133,9 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     """
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.policies import load_policy
+    from herd_robosuite.tasks.scenes import get_scene
 
+    get_scene(scene)  # a scene that is not one says so before any policy is looked up for it
     if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it, where shipped
         from herd_robosuite.learning.evolve import shipped_evolved
 

@@ -38,10 +38,16 @@ class Recording:
     rate: float
     source: str = ""
     units: str = "m"
+    frames_expected: int | None = None  # what a C3D header promises (None: no promise)
 
     @property
     def n_frames(self) -> int:
         return self.positions.shape[0]
+
+    @property
+    def truncated(self) -> bool:
+        """Whether the file ended before the frames its header promises (read with ``allow_truncated``)."""
+        return self.frames_expected is not None and self.n_frames < self.frames_expected
 
     @property
     def times(self) -> np.ndarray:
@@ -66,8 +72,17 @@ def _unit_scale(units: str, source: str) -> float:
     return UNIT_SCALE[key]
 
 
-def load_c3d(path: str | Path) -> Recording:
-    """Read every labelled 3-D point of a C3D file."""
+def load_c3d(path: str | Path, allow_truncated: bool = False) -> Recording:
+    """Read every labelled 3-D point of a C3D file.
+
+    A file that ends before the frames its header promises (a copy cut short)
+    is an error that says how much was read: the ``c3d`` package only warns and
+    returns the frames it got, which would be followed as if they were the
+    recording. ``allow_truncated`` keeps them, and the recording says so
+    (:attr:`Recording.truncated`).
+    """
+    import warnings
+
     import c3d
 
     path = Path(path)
@@ -83,14 +98,20 @@ def load_c3d(path: str | Path) -> Recording:
         units_param = reader.get("POINT:UNITS")
         units = units_param.string_value.strip() if units_param is not None else "mm"
         rate = float(reader.point_rate)
-        frames = [points for _, points, _ in reader.read_frames()]
+        expected = int(reader.header.last_frame) - int(reader.header.first_frame) + 1
+        with warnings.catch_warnings():  # its end-of-file warning becomes the error below
+            warnings.filterwarnings("ignore", message="reached end of file")
+            frames = [points for _, points, _ in reader.read_frames()]
+    if len(frames) < expected and not allow_truncated:
+        raise ValueError(f"{path} is truncated: {len(frames)} of the {expected} frames its header promises could "
+                         "be read; pass --allow-truncated to use them anyway")
     if not frames:
         raise ValueError(f"{path} holds no frames")
     data = np.asarray(frames, dtype=float)  # (frames, points, 5): x, y, z, residual, cameras
     valid = data[:, :, 3] >= 0
     positions = data[:, :, :3] * _unit_scale(units, str(path))
     positions[~valid] = np.nan
-    return Recording(labels, positions, valid, rate, source=str(path), units=units)
+    return Recording(labels, positions, valid, rate, source=str(path), units=units, frames_expected=expected)
 
 
 def load_csv(path: str | Path, units: str = "m") -> Recording:
@@ -135,11 +156,11 @@ def load_csv(path: str | Path, units: str = "m") -> Recording:
     return Recording(markers, positions, valid, rate, source=str(path), units=units)
 
 
-def load_recording(path: str | Path, units: str = "m") -> Recording:
-    """C3D or CSV, by file extension."""
+def load_recording(path: str | Path, units: str = "m", allow_truncated: bool = False) -> Recording:
+    """C3D or CSV, by file extension (``allow_truncated``: see :func:`load_c3d`)."""
     suffix = Path(path).suffix.lower()
     if suffix == ".c3d":
-        return load_c3d(path)
+        return load_c3d(path, allow_truncated=allow_truncated)
     if suffix == ".csv":
         return load_csv(path, units=units)
     raise ValueError(f"{path}: unknown recording format {suffix!r}: expected .c3d or .csv")
@@ -199,10 +220,10 @@ def map_to_workspace(
 
 def hand_trajectory(
     path: str | Path, marker: str, control_rate: float, centre, half_extent, units: str = "m",
-    uniform: bool = False,
+    uniform: bool = False, allow_truncated: bool = False,
 ) -> dict:
     """The one-call pipeline of ``herd reach follow``: read, fill, resample, map."""
-    recording = load_recording(path, units=units)
+    recording = load_recording(path, units=units, allow_truncated=allow_truncated)
     raw, valid = recording.marker(marker)
     filled = fill_gaps(raw, valid)
     resampled = resample(filled, recording.rate, control_rate)

@@ -28,6 +28,7 @@ penetration term intersected: the mesh, or its convex hull if not watertight).
 """
 from __future__ import annotations
 
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -109,8 +110,11 @@ def load_state_trajectory(path: str | Path) -> StateTrajectory:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: state trajectory not found")
-    with np.load(path, allow_pickle=False) as data:
-        arrays = {k: data[k] for k in data.files}
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}
+    except (zipfile.BadZipFile, EOFError, OSError, ValueError) as err:  # cut short, not an .npz, or pickled objects
+        raise ValueError(f"{path} is not a readable state trajectory (.npz): {err}") from None
     frames = None
     for key, shape in {**REQUIRED, **OPTIONAL}.items():
         if key not in arrays:

@@ -105,6 +105,19 @@ def test_not_a_c3d_file(tmp_path):
         mocap.load_c3d(junk)
 
 
+def test_a_truncated_c3d_file_is_an_error_unless_allowed(mocap_dir, tmp_path):
+    """A copy cut short (300 kB of 2.2 MB) names itself and how much of it could be read."""
+    whole = mocap.load_c3d(mocap_dir / "vicon_upper_limb_box.c3d")
+    assert not whole.truncated and whole.n_frames == whole.frames_expected
+    cut = tmp_path / "cut.c3d"
+    cut.write_bytes((mocap_dir / "vicon_upper_limb_box.c3d").read_bytes()[:300_000])
+    with pytest.raises(ValueError, match=rf"cut.c3d is truncated: \d+ of the {whole.n_frames} frames"):
+        mocap.load_c3d(cut)
+    kept = mocap.load_recording(cut, allow_truncated=True)
+    assert kept.truncated and 0 < kept.n_frames < whole.n_frames
+    np.testing.assert_array_equal(kept.positions, whole.positions[: kept.n_frames])
+
+
 def test_hand_trajectory_pipeline(mocap_dir):
     out = mocap.hand_trajectory(mocap_dir / "vicon_upper_limb_box.c3d", "Daphnee:WRIST", 20.0,
                                 centre=[0.36, 0, 0], half_extent=[0.1, 0.15, 0.12])

@@ -98,6 +98,10 @@ def test_state_trajectory_roundtrip_and_errors(tmp_path):
     np.savez(tmp_path / "bad2.npz", **arrays)
     with pytest.raises(ValueError, match="frames"):
         load_state_trajectory(tmp_path / "bad2.npz")
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(path.read_bytes()[: path.stat().st_size // 2])  # a copy cut short
+    with pytest.raises(ValueError, match="cut.npz is not a readable state trajectory"):
+        load_state_trajectory(cut)
 
 
 @pytest.mark.slow

@@ -106,6 +106,8 @@ def register(subparsers) -> None:
     source.add_argument("--c3d", help="C3D recording")
     source.add_argument("--csv", help="CSV recording: time, <marker>_x, <marker>_y, <marker>_z columns")
     follow.add_argument("--units", default="m", help="units of a CSV recording: m, cm or mm")
+    follow.add_argument("--allow-truncated", action="store_true",
+                        help="follow the frames of a C3D file that ends early (the output says it was truncated)")
     follow.add_argument("--marker", default="Daphnee:WRIST")
     follow.add_argument("--policy", help="policy file (default: the shipped sub-task-2 (arc) PPO policy of --robot)")
     follow.add_argument("--robot", choices=ROBOTS, help="robot of the shipped policy (default arm5)")
@@ -219,7 +221,7 @@ def _follow(args: argparse.Namespace) -> int:
     path = args.c3d or args.csv
     traj = mocap.hand_trajectory(
         path, args.marker, 1.0 / arm.control_dt, arm.workspace.follow_centre, arm.workspace.follow_half_extent,
-        units=args.units, uniform=args.uniform_scale,
+        units=args.units, uniform=args.uniform_scale, allow_truncated=args.allow_truncated,
     )
     bridge = BridgeLimits(max_velocity=arm.max_joint_speed, rate=100.0) if args.bridge else None
     result = follow(
@@ -231,7 +233,10 @@ def _follow(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     figures = dict(result["figures"])
     figures.update({"recording": str(path), "marker": args.marker, "gap_frames": traj["gap_frames"],
-                    "recording_rate_hz": traj["recording"].rate})
+                    "recording_rate_hz": traj["recording"].rate, "recording_frames": traj["recording"].n_frames,
+                    "recording_truncated": traj["recording"].truncated})
+    if traj["recording"].truncated:
+        figures["recording_frames_expected"] = traj["recording"].frames_expected
     figures["plot"] = str(plot_following(result, out / "following.png", title=f"{args.marker} -> {policy.robot}"))
     if result["frames"]:
         figures.update(save_frames(result["frames"], out, fps=int(round(1 / result["control_dt"] / 6))))
