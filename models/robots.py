@@ -310,11 +310,16 @@ class HerdRobot(FixedBaseRobot):
         site is where the grip site is with those joints at zero, fixed to the mount, and
         at alpha = 1 (elbow and wrist frozen at zero) it is the grip site. The space file
         chooses (``arm_control_site``).
+
+        The arm's controller is told the stock arm's name: robosuite's ``IK_POSE``
+        admits robots by name (``SUPPORTED_IK_ROBOTS``), and the evolving robot's arm
+        is the stock arm, joint for joint.
         """
         super()._postprocess_part_controller_config()
         site = self.robot_model.space.arm_control_site
         for arm in self.arms:
             self.part_controller_config[arm]["ref_name"] = self.gripper[arm].naming_prefix + site
+            self.part_controller_config[arm]["robot_name"] = self.robot_model.stock.__name__
 
     @property
     def action_dim(self):
