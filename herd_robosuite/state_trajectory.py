@@ -25,6 +25,14 @@ Retargeted files add ``human_keypoints`` [F, 10, 3] (the fitted targets),
 (solver time), ``evaluations`` [F] (cost evaluations), ``hand_valid`` /
 ``object_valid`` [F] (the loader's masks) and ``object_mesh_kind`` (what the
 penetration term intersected: the mesh, or its convex hull if not watertight).
+
+**Fit quality.** A retargeted trajectory is *poor* when its mean keypoint fit
+exceeds ``MAX_KEYPOINT_FIT_M`` (10 mm) or any frame's hand-object intersection
+exceeds ``MAX_PENETRATION_M3`` (1 cm^3): the hand then does something else than
+the human did, or holds the object from inside it. The verdict is computed from
+the stored per-frame figures (:meth:`StateTrajectory.fit_quality`), so every
+file carries it and no flag can disagree with its numbers; ``HerdDexYCB``
+refuses poor states unless told ``accept_poor_fit=True``.
 """
 from __future__ import annotations
 
@@ -36,6 +44,8 @@ import numpy as np
 
 from herd_robosuite.handscene import QPOS_NAMES
 
+MAX_KEYPOINT_FIT_M = 0.010  # mean distance of the fitted keypoints to the human's
+MAX_PENETRATION_M3 = 1e-6  # 1 cm^3 of hand inside the object, in the worst frame
 REQUIRED = {
     "joint_names": (len(QPOS_NAMES),),
     "hand_qpos": (-1, len(QPOS_NAMES)),
@@ -86,6 +96,22 @@ class StateTrajectory:
     @property
     def joint_names(self) -> tuple[str, ...]:
         return QPOS_NAMES
+
+    def fit_quality(self) -> dict | None:
+        """``{"quality": "good" | "poor", "keypoint_fit_mm", "penetration_max_cm3", "problems"}``, None without fit figures.
+
+        Only retargeted files have the figures; a generator's true states have nothing to judge.
+        """
+        if "keypoint_err_m" not in self.extras or "penetration_m3" not in self.extras:
+            return None
+        fit, worst = float(np.mean(self.extras["keypoint_err_m"])), float(np.max(self.extras["penetration_m3"]))
+        problems = []
+        if fit > MAX_KEYPOINT_FIT_M:
+            problems.append(f"mean keypoint fit {1000 * fit:.1f} mm > {1000 * MAX_KEYPOINT_FIT_M:.0f} mm")
+        if worst > MAX_PENETRATION_M3:
+            problems.append(f"hand-object penetration {1e6 * worst:.2f} cm^3 > {1e6 * MAX_PENETRATION_M3:.0f} cm^3")
+        return {"quality": "poor" if problems else "good", "keypoint_fit_mm": round(1000 * fit, 3),
+                "penetration_max_cm3": round(1e6 * worst, 4), "problems": problems}
 
     def object_qpos(self, frame: int) -> np.ndarray:
         """Free-joint qpos (pos, quat wxyz) of the object at ``frame``."""

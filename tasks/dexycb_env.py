@@ -125,6 +125,8 @@ class HerdDexYCB(ManipulationEnv):
         states: "retargeted" (default), "true" (synthetic scenes) or a ``StateTrajectory``.
         goal_pos_tol, goal_angle_tol: the per-step goal test (m, rad).
         success_steps: steps at the goal for the episode to succeed.
+        accept_poor_fit: use states whose retargeting fit is poor
+            (:meth:`~herd_robosuite.state_trajectory.StateTrajectory.fit_quality`); refused by default.
     """
 
     def __init__(
@@ -135,6 +137,7 @@ class HerdDexYCB(ManipulationEnv):
         goal_pos_tol=GOAL_POS_TOL,
         goal_angle_tol=GOAL_ANGLE_TOL,
         success_steps=SUCCESS_STEPS,
+        accept_poor_fit=False,
         env_configuration="default",
         controller_configs=None,
         gripper_types="default",
@@ -173,6 +176,10 @@ class HerdDexYCB(ManipulationEnv):
             self.states = states
         else:
             self.states = self.scene.load_states(states)
+        quality = self.states.fit_quality()
+        if quality is not None and quality["problems"] and not accept_poor_fit:
+            raise ValueError(f"scene {self.scene.name}: the retargeted states are a poor fit "
+                             f"({'; '.join(quality['problems'])}); retarget again, or pass accept_poor_fit=True")
         if self.states.frame != "table":
             raise ValueError(f"scene {self.scene.name}: states must be in the table frame, got frame {self.states.frame!r}")
         self.goal_pos_tol, self.goal_angle_tol = float(goal_pos_tol), float(goal_angle_tol)

@@ -163,6 +163,28 @@ def test_refuses_a_demo_in_another_hand_orientation():
         make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE, states=states)
 
 
+def test_poor_fits_are_refused_unless_accepted():
+    """The shipped fits are good; a fit 12 mm off, or 2 cm^3 inside the object in one frame, is refused."""
+    from herd_robosuite.tasks.scenes import get_scene, list_scenes
+
+    for scene in list_scenes():
+        assert scene.load_states().fit_quality()["quality"] == "good", scene.name
+    good = get_scene(SCENE).load_states()
+    for key, value in (("keypoint_err_m", 0.012), ("penetration_m3", 2e-6)):
+        states = get_scene(SCENE).load_states()
+        states.extras[key] = states.extras[key].copy()
+        states.extras[key][3] = value * (states.num_frames if key == "keypoint_err_m" else 1)
+        quality = states.fit_quality()
+        assert quality["quality"] == "poor" and len(quality["problems"]) == 1, quality
+        with pytest.raises(ValueError, match="poor fit"):
+            robosuite.make("HerdDexYCB", robots="Panda", scene=SCENE, states=states, has_renderer=False,
+                           has_offscreen_renderer=False, use_camera_obs=False)
+    env = robosuite.make("HerdDexYCB", robots="Panda", scene=SCENE, states=states, accept_poor_fit=True,
+                         has_renderer=False, has_offscreen_renderer=False, use_camera_obs=False)
+    env.close()
+    assert good.fit_quality()["problems"] == []
+
+
 def test_gymnasium_checker_on_herd_dexycb():
     from gymnasium.utils.env_checker import check_env
 

@@ -136,6 +136,7 @@ def test_herd_retarget_cli(tmp_path):
     assert run.returncode == 0, run.stderr
     result = json.loads(run.stdout)
     assert result["frames"] == 3 and result["ik_keypoint_err_mm"] < 5.0 and out.is_file()
+    assert result["quality"] == "good" and "warning" not in run.stderr
     assert load_state_trajectory(out).num_frames == 3
     bad = subprocess.run([sys.executable, "-m", "herd_robosuite.cli", "retarget", "061_foam_brick_synthetic", "--frames", "a:b"],
                          capture_output=True, text=True)

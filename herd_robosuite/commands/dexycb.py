@@ -1,6 +1,7 @@
 """``herd scenes`` and ``herd retarget``: DexYCB scenes and human-to-hand retargeting."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 
@@ -100,6 +101,12 @@ def _retarget(args) -> int:
         "ik_penetration_max_cm3": round(1e6 * float(np.max(e["penetration_m3"])), 4),
         "ik_s_per_frame": round(float(np.median(e["seconds"])), 4),
     }
+    quality = traj.fit_quality()
+    result["quality"] = quality["quality"]
+    if quality["problems"]:
+        result["quality_problems"] = quality["problems"]
+        print(f"herd: warning: {out}: a poor fit ({'; '.join(quality['problems'])}); HerdDexYCB refuses these "
+              "states unless given accept_poor_fit=True", file=sys.stderr)
     if scene.true_states_path is not None:
         truth = load_state_trajectory(scene.true_states_path)
         sel = frames or slice(None)
