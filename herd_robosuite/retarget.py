@@ -61,6 +61,7 @@ from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
 from herd_robosuite.dexycb.loader import DexYCBSequence
+from herd_robosuite.dexycb.mirror import as_right_hand, mirror_mesh
 from herd_robosuite.dexycb.schema import MANO_JOINTS, MANO_KNUCKLES, MANO_TIPS
 from herd_robosuite.handscene import PALM_POINTS, QPOS_NAMES, HandScene
 from herd_robosuite.models import adroit
@@ -427,6 +428,9 @@ def retarget_sequence(
 ) -> StateTrajectory:
     """Retarget a loaded DexYCB sequence to an Adroit state trajectory.
 
+    A left hand is mirrored into a right-hand scene first (:mod:`herd_robosuite.dexycb.mirror`:
+    joints, object poses and mesh); the states say so (``extras["mirrored"]``, ``extras["mano_side"]``).
+
     ``object_mesh`` defaults to the sequence's ``textured_simple.obj``.
     ``frames`` restricts to a slice of frames (e.g. ``slice(0, 20)``).
     """
@@ -436,6 +440,10 @@ def retarget_sequence(
         if seq.mesh_path is None:
             raise ValueError(f"{seq.sequence_dir}: the sequence has no object mesh; pass object_mesh")
         object_mesh, mesh_kind = load_object_mesh(seq.mesh_path)
+    recorded_side = seq.mano_side
+    seq, mirrored = as_right_hand(seq)  # the Adroit hand is a right hand: a left hand's scene is mirrored
+    if mirrored:
+        object_mesh = mirror_mesh(object_mesh)
     name, world_to_frame = sequence_frame(seq, config.frame)
     local = seq.transformed(world_to_frame)
     sel = frames if frames is not None else slice(None)
@@ -451,6 +459,6 @@ def retarget_sequence(
         extras=dict(
             human_keypoints=joints[:, HUMAN_KEYPOINTS], keypoint_err_m=err, penetration_m3=vol, seconds=secs,
             hand_valid=seq.hand_valid[sel], object_valid=seq.object_valid[sel], evaluations=nfev,
-            object_mesh_kind=np.array(mesh_kind),
+            object_mesh_kind=np.array(mesh_kind), mano_side=np.array(recorded_side), mirrored=np.array(mirrored),
         ),
     )

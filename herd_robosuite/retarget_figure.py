@@ -36,6 +36,15 @@ def _figure_model(scene: HandScene) -> tuple[mujoco.MjModel, mujoco.MjData]:
     return model, mujoco.MjData(model)
 
 
+def _caption(image: np.ndarray, text: str) -> np.ndarray:
+    """The image with a line of text in a white band above it."""
+    from PIL import Image, ImageDraw
+
+    band = Image.new("RGB", (image.shape[1], 22), "white")
+    ImageDraw.Draw(band).text((6, 5), text, fill="black")
+    return np.concatenate([np.asarray(band), image], axis=0)
+
+
 def render_figure(traj: StateTrajectory, object_mesh, path: str | Path, frames=None, size=(320, 320)) -> Path:
     """Save a 2 x N PNG for ``frames`` (default: 4 spread over the trajectory)."""
     from PIL import Image
@@ -71,6 +80,8 @@ def render_figure(traj: StateTrajectory, object_mesh, path: str | Path, frames=N
             rows[row].append(renderer.render())
     renderer.close()
     image = np.concatenate([np.concatenate(r, axis=1) for r in rows], axis=0)
+    if bool(traj.extras.get("mirrored", False)):
+        image = _caption(image, "left hand, mirrored: the right Adroit hand performs the reflected scene")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(image).save(path)

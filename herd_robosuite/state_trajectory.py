@@ -24,7 +24,9 @@ Retargeted files add ``human_keypoints`` [F, 10, 3] (the fitted targets),
 ``penetration_m3`` [F] (hand-object intersection volume), ``seconds`` [F]
 (solver time), ``evaluations`` [F] (cost evaluations), ``hand_valid`` /
 ``object_valid`` [F] (the loader's masks) and ``object_mesh_kind`` (what the
-penetration term intersected: the mesh, or its convex hull if not watertight).
+penetration term intersected: the mesh, or its convex hull if not watertight),
+``mano_side`` (the recorded hand) and ``mirrored`` (True where a left hand was
+mirrored into a right-hand scene, :mod:`herd_robosuite.dexycb.mirror`).
 
 **Fit quality.** A retargeted trajectory is *poor* when its mean keypoint fit
 exceeds ``MAX_KEYPOINT_FIT_M`` (10 mm) or any frame's hand-object intersection
@@ -69,6 +71,8 @@ OPTIONAL = {
     "object_valid": (-1,),
     "evaluations": (-1,),
     "object_mesh_kind": (),
+    "mano_side": (),
+    "mirrored": (),
 }
 
 

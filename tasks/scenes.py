@@ -33,6 +33,7 @@ class Scene:
     sequence_dir: Path
     dataset_root: Path
     synthetic: bool
+    mano_side: str = "right"  # the recorded hand; a left hand's task runs the mirrored scene
 
     @property
     def states_path(self) -> Path:
@@ -65,10 +66,19 @@ class Scene:
         raise ValueError(f"which must be 'retargeted' or 'true', got {which!r}")
 
     def make_object(self, name: str | None = None, **kwargs):
-        """The scene's robosuite object: the embedded primitive, or the sequence's mesh."""
+        """The scene's robosuite object: the embedded primitive, or the sequence's mesh (mirrored for a left hand).
+
+        The embedded primitives are symmetric under the mirror; a mesh is reflected
+        (:mod:`herd_robosuite.dexycb.mirror`), as the retargeted states of a left hand are.
+        """
         if self.embedded_object:
             return make_ycb_object(self.ycb_class, name, **kwargs)
         mesh = self.dataset_root / "models" / self.ycb_class / "textured_simple.obj"
+        if self.mano_side == "left":
+            from herd_robosuite.dexycb.mirror import mirror_mesh
+            from herd_robosuite.tasks.objects.mesh_object import load_mesh
+
+            mesh = mirror_mesh(load_mesh(mesh))
         return make_ycb_object(self.ycb_class, name, mesh_path=mesh, **kwargs)
 
     def describe(self) -> dict:
@@ -123,5 +133,8 @@ def get_scene(name_or_path: str | Path | Scene) -> Scene:
             ycb_class = ycb_class_of_id(meta["ycb_ids"][meta["ycb_grasp_ind"]])
         except (KeyError, IndexError, TypeError, ValueError) as err:
             raise DexYCBFormatError(path / "meta.yml", "ycb_ids", f"cannot tell the grasped object ({err})") from err
-        return Scene(f"{path.parent.name}/{path.name}", ycb_class, path, path.parent.parent, bool(meta.get("synthetic")))
+        sides = meta.get("mano_sides")
+        side = sides[0] if isinstance(sides, list) and len(sides) == 1 and sides[0] in ("right", "left") else "right"
+        return Scene(f"{path.parent.name}/{path.name}", ycb_class, path, path.parent.parent, bool(meta.get("synthetic")),
+                     mano_side=side)
     raise ValueError(f"{name_or_path!r} is neither an embedded scene ({scene_names()}) nor a DexYCB sequence folder with meta.yml")

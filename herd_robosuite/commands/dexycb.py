@@ -96,6 +96,8 @@ def _retarget(args) -> int:
         "sequence": str(scene.sequence_dir),
         "states": str(out),
         "frames": traj.num_frames,
+        "mano_side": seq.mano_side,
+        "mirrored": bool(traj.extras["mirrored"]),
         "ik_keypoint_fit_mm": round(1000 * float(np.mean(e["keypoint_err_m"])), 3),
         "ik_penetration_cm3": round(1e6 * float(np.mean(e["penetration_m3"])), 4),
         "ik_penetration_max_cm3": round(1e6 * float(np.max(e["penetration_m3"])), 4),
@@ -117,6 +119,10 @@ def _retarget(args) -> int:
     if args.figure:
         from herd_robosuite.retarget_figure import render_figure
 
+        if result["mirrored"]:
+            from herd_robosuite.dexycb.mirror import mirror_mesh
+
+            mesh = mirror_mesh(mesh)  # the scene the states live in
         result["figure"] = str(render_figure(traj, mesh, args.figure))
     emit(result, args.json)
     return 0

@@ -21,7 +21,6 @@ the mesh at the published mass when known).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import trimesh
@@ -101,7 +100,7 @@ def make_ycb_object(
     ycb_class: str,
     name: str | None = None,
     *,
-    mesh_path: str | Path | None = None,
+    mesh_path=None,
     joints="default",
     friction=DEFAULT_FRICTION,
     **mesh_kwargs,
@@ -110,7 +109,7 @@ def make_ycb_object(
 
     Without ``mesh_path`` the embedded primitive (robosuite ``BoxObject`` /
     ``CylinderObject`` at the published size and mass); with it, a
-    :class:`MeshObject` from that mesh, at the published mass where the class is
+    :class:`MeshObject` from that mesh (a file, or a ``trimesh.Trimesh`` in metres), at the published mass where the class is
     embedded (else ``density``/``mass`` from ``mesh_kwargs`` or the default density).
     """
     name = name or ycb_class
