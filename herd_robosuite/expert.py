@@ -96,8 +96,6 @@ def train_expert(scene: str, run_dir: str, *, curriculum: str = "reverse", targe
     """
     from herd_robosuite.learning.train import TrainConfig, describe_result, train
 
-    from herd_robosuite.tasks.scenes import get_scene
-
     robot, alpha = (HAND, 0.0) if alpha is None else (HERD, tuple(float(a) for a in load_space(target).validate(alpha)))
     factory = HandTaskFactory(scene=scene, robot=robot, target=target, alpha=alpha, servo_targets=servo_targets)
     n_frames = get_scene(scene).load_states("retargeted").num_frames  # the states HerdDexYCB resets to
@@ -133,7 +131,6 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
     """
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.policies import load_policy
-    from herd_robosuite.tasks.scenes import get_scene
 
     get_scene(scene)  # a scene that is not one says so before any policy is looked up for it
     if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it, where shipped
