@@ -36,17 +36,14 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
 
 **What passes a threshold** (``gate``). ``sampled`` (the default): the success
 of the training batch itself, actions drawn from the policy's Gaussian. Those
-are the episodes NPG learns from, so nothing is paid twice, but the exploration
-noise (a standard deviation of about 0.25 in every action) drops many grasps
-the policy's mean makes: an evolved policy whose mean succeeds on its robot can
-sit at 0.2-0.4 sampled success for dozens of updates. ``mean`` (an option with
-its own rows in the results): the policy's mean action on the same 12 robots
-decides, the success of the policy as it is deployed, and of the Jacobian's
-signal too (72 deterministic episodes: success then varies with the robot
-alone). A batch that fails is followed by a sampled batch on the same robots
-for NPG, so a failing batch costs two, and the deterministic episodes are never
-training data. At the goal, the deterministic evaluation is the test, then a
-sampled batch when it fails.
+are the episodes NPG learns from, so nothing is paid twice. ``mean`` (an option
+with its own rows in the results): the policy's mean action on the same 12
+robots decides, the policy as it is deployed, and the Jacobian's signal is
+deterministic too (72 episodes whose success varies with the robot alone, not
+with the action noise). A batch that fails is followed by a sampled batch on
+the same robots for NPG, so a failing batch costs two, and the deterministic
+episodes are never training data. At the goal, the deterministic evaluation is
+the test, then a sampled batch when it fails.
 
 Baselines run in the same loop, with the same thresholds and the same NPG:
 ``finetune`` starts at the goal with the expert; ``scratch`` starts at the goal
@@ -98,8 +95,8 @@ SUMMARY = "evolution.json"
 # The columns of progress.csv, one row per batch; a value a batch does not have is left empty.
 PROGRESS_FIELDS = ("iteration", "kind", "phase", "round", "episodes", "steps", "steps_total", "return_mean",
                    "return_std", "return_min", "return_max", "length_mean", "success_rate", "distance",
-                   "sample_range", "train_success", "jacobian_success", "jacobian_norm", "evaluation", "curriculum_index", "kl",
-                   "grad_norm", "mean_std", "wall_s")
+                   "sample_range", "train_success", "jacobian_success", "jacobian_norm", "evaluation",
+                   "curriculum_index", "kl", "grad_norm", "mean_std", "wall_s")
 
 
 @dataclass
