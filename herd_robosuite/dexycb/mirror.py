@@ -95,9 +95,10 @@ def write_mirrored_sequence(sequence_dir: str | Path, out_root: str | Path, data
     """Write the mirror image of a DexYCB sequence folder as a left-hand recording (module docstring).
 
     ``out_root`` receives the same layout (``<subject>/<sequence>``, ``calibration/``,
-    ``models/``); returns the new sequence folder. Only what the loader reads is
-    mirrored: MANO pose parameters (``pose_m``) of a right hand say nothing about
-    a left one and are left out.
+    ``models/``); returns the new sequence folder. The 3-D joints and object poses
+    are mirrored; what a reflection cannot carry without the cameras' intrinsics
+    or MANO's left-hand model (``joint_2d``, ``seg``, ``pose_m``) is left out, and
+    the loader reads none of it.
     """
     import trimesh
     import yaml
@@ -142,10 +143,14 @@ def write_mirrored_sequence(sequence_dir: str | Path, out_root: str | Path, data
         (out_seq / serial).mkdir(exist_ok=True)
         for label in sorted((seq_dir / serial).glob("labels_*.npz")):
             with np.load(label, allow_pickle=False) as data:
-                arrays = {key: data[key] for key in data.files}
-            joints = arrays["joint_3d"]
+                joints = data["joint_3d"].copy()
+                camera_poses = data["pose_y"].copy() if "pose_y" in data.files else None
             seen = ~np.all(joints == -1, axis=-1)
             joints[seen] = joints[seen] @ FLIP_Y.T  # in the camera's frame: the extrinsics carry the other side
+            arrays = {"joint_3d": joints}
+            if camera_poses is not None:  # [objects, 3, 4] object poses in the camera frame: S R S, S t
+                arrays["pose_y"] = np.concatenate([FLIP_Y @ camera_poses[..., :3] @ FLIP_Y,
+                                                   FLIP_Y @ camera_poses[..., 3:]], axis=-1)
             np.savez_compressed(out_seq / serial / label.name, **arrays)
 
     for mesh_dir in (root / "models").iterdir() if (root / "models").is_dir() else []:
