@@ -23,6 +23,8 @@ import sys
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+from herd_robosuite.learning.serialization import write_json  # noqa: E402  (after MUJOCO_GL)
+
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
@@ -48,17 +50,10 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
     return target, method, jacobian
 
 
-def _write_json(path: Path, data) -> None:
-    """Write ``data`` as JSON atomically (a reader never sees half a file)."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=2) + "\n")
-    os.replace(tmp, path)
-
-
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
                                          r["seed"]))
-    _write_json(RESULTS / "evolution.json", rows)
+    write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
@@ -108,7 +103,7 @@ def in_progress() -> list[dict]:
 def report() -> None:
     """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``."""
     rows = in_progress()
-    _write_json(RESULTS / "evolution_in_progress.json", rows)
+    write_json(RESULTS / "evolution_in_progress.json", rows)
     finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     write_tables(finished)
     lines = ["", "## In progress (resumable; the checkpoints are committed)", "",

@@ -21,14 +21,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 RESULTS = Path(__file__).resolve().parent / "results"
-
-
-def fit_mm(states) -> float:
-    return round(1000 * float(np.mean(states.extras["keypoint_err_m"])), 3)
 
 
 def one_scene(name: str, work: Path) -> dict:
@@ -51,8 +46,8 @@ def one_scene(name: str, work: Path) -> dict:
         env = make_env("HerdDexYCB", "sawyer", 0.0, scene=where)
         replays[label] = replay_demo(env)
         env.close()
-    original_fit = fit_mm(scene.load_states())
-    mirror_fit = fit_mm(mirrored_states)
+    original_fit = scene.load_states().fit_quality()["keypoint_fit_mm"]
+    mirror_fit = mirrored_states.fit_quality()["keypoint_fit_mm"]
     return {
         "scene": name, "mano_side": retargeted["mano_side"], "mirrored": retargeted["mirrored"],
         "fit_mm": {"original": original_fit, "mirror": mirror_fit},
@@ -63,6 +58,7 @@ def one_scene(name: str, work: Path) -> dict:
 
 
 def main() -> int:
+    from herd_robosuite.learning.serialization import write_json
     from herd_robosuite.tasks.scenes import scene_names
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -73,10 +69,7 @@ def main() -> int:
         for name in args.scenes or scene_names():
             rows.append(one_scene(name, Path(tmp)))
             print(json.dumps(rows[-1]), flush=True)
-    out = RESULTS / "mirror.json"
-    tmp_out = out.with_suffix(".json.tmp")
-    tmp_out.write_text(json.dumps({"command": "python benchmarks/bench_mirror.py", "rows": rows}, indent=2) + "\n")
-    os.replace(tmp_out, out)
+    write_json(RESULTS / "mirror.json", {"command": "python benchmarks/bench_mirror.py", "rows": rows})
     return 0
 
 

@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import time
 from pathlib import Path
 
 from herd_robosuite.expert import evaluate, shipped_expert
+from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.models.space import TARGETS, load_space
 from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE
 
@@ -32,12 +32,6 @@ def cell_alpha(target: str, group: str, level: float) -> tuple:
     space = load_space(target)
     text = str(level) if group == UNIFORM else f"{group}={level}"
     return tuple(float(v) for v in space.parse_alpha(text))
-
-
-def write_json(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
 
 
 def markdown(data: dict) -> str:
@@ -101,7 +95,7 @@ def main(argv=None) -> int:
                             f"{alpha_text} --episodes {args.episodes} --json"
                             + ("" if args.policy is None else f" --policy {args.policy}")),
             }
-            write_json(path, data)
+            write_json(path, data, indent=1)
             path.with_suffix(".md").write_text(markdown(data))
             print(f"{key}: success {result['success']:.2f}, {result['length_mean']:.0f} steps", flush=True)
     print(markdown(data))

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HAND, HERD, SERVO_TARGETS_KEY, HandTaskFactory
+from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.models.space import load_space
 from herd_robosuite.tasks.scenes import DEMO_ROOT, get_scene
 
@@ -209,15 +210,8 @@ def neutralise_expert(scene: str, target: str = "sawyer", *, command: str, episo
         "event": "neutralised the weights of the hand's idle parts (herd_robosuite.learning.idle)",
         "command": command, "idle": idle.to_dict(), "evaluation_before": meta.get("evaluation")})
     meta["evaluation"] = evaluation
-    _write_meta(meta_path, meta)
+    write_json(meta_path, meta)
     return evaluation
-
-
-def _write_meta(path: Path, meta: dict) -> None:
-    """Write an expert's ``expert.json`` atomically (a reader sees the old file or the new one)."""
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    tmp.replace(path)
 
 
 def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summary: dict) -> Path:
@@ -231,5 +225,5 @@ def ship_expert(run_dir: str, scene: str, command: str, evaluation: dict, summar
     meta = {"scene": scene, "command": command, "seed": summary.get("seed"), "iterations": summary.get("iterations"),
             "wall_time_s": summary.get("wall_time_s"), "curriculum": summary.get("curriculum"),
             "target": summary.get("target"), "evaluation": evaluation}
-    _write_meta(out / "expert.json", meta)
+    write_json(out / "expert.json", meta)
     return out

@@ -92,18 +92,18 @@ def _retarget(args) -> int:
     out = Path(args.out) if args.out else scene.states_path
     traj.save(out)
     e = traj.extras
+    quality = traj.fit_quality()
     result = {
         "sequence": str(scene.sequence_dir),
         "states": str(out),
         "frames": traj.num_frames,
         "mano_side": seq.mano_side,
         "mirrored": bool(traj.extras["mirrored"]),
-        "ik_keypoint_fit_mm": round(1000 * float(np.mean(e["keypoint_err_m"])), 3),
+        "ik_keypoint_fit_mm": quality["keypoint_fit_mm"],
         "ik_penetration_cm3": round(1e6 * float(np.mean(e["penetration_m3"])), 4),
-        "ik_penetration_max_cm3": round(1e6 * float(np.max(e["penetration_m3"])), 4),
+        "ik_penetration_max_cm3": quality["penetration_max_cm3"],
         "ik_s_per_frame": round(float(np.median(e["seconds"])), 4),
     }
-    quality = traj.fit_quality()
     result["quality"] = quality["quality"]
     if quality["problems"]:
         result["quality_problems"] = quality["problems"]

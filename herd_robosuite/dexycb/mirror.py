@@ -30,27 +30,25 @@ from scipy.spatial.transform import Rotation
 from herd_robosuite.dexycb.loader import IDENTITY_POSE_Y, DexYCBSequence
 
 FLIP_Y = np.diag([1.0, -1.0, 1.0])  # the reflection in a frame's own coordinates (S above)
+FLIP_Y_4 = np.diag([1.0, -1.0, 1.0, 1.0])  # the same, as a 4x4 transform
 
 
 def world_mirror(seq: DexYCBSequence) -> np.ndarray:
     """The 4x4 reflection of the world through the table frame's x-z plane (the world's without an AprilTag)."""
     table = np.eye(4) if seq.apriltag_to_world is None else seq.apriltag_to_world
-    flip = np.eye(4)
-    flip[:3, :3] = FLIP_Y
-    return table @ flip @ np.linalg.inv(table)
+    return table @ FLIP_Y_4 @ np.linalg.inv(table)
 
 
-def _mirror_rotations(M: np.ndarray, quat_xyzw: np.ndarray) -> np.ndarray:
-    """``M R S`` for each rotation R (M a 3x3 reflection, S = FLIP_Y): a proper rotation again."""
+def _mirror_poses(M4: np.ndarray, pos: np.ndarray, quat_xyzw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Object poses ``(t, R)`` reflected by the world reflection M4: ``(M t, M R S)``, proper rotations again."""
+    M, t = M4[:3, :3], M4[:3, 3]
     R = Rotation.from_quat(quat_xyzw).as_matrix()
-    return Rotation.from_matrix(M @ R @ FLIP_Y).as_quat()
+    return pos @ M.T + t, Rotation.from_matrix(M @ R @ FLIP_Y).as_quat()
 
 
 def _mirror_frame(M4: np.ndarray, T: np.ndarray) -> np.ndarray:
     """A 4x4 frame-to-world transform reflected in the world (M4) and in its own coordinates: proper again."""
-    flip = np.eye(4)
-    flip[:3, :3] = FLIP_Y
-    return M4 @ T @ flip
+    return M4 @ T @ FLIP_Y_4
 
 
 def mirror_sequence(seq: DexYCBSequence) -> DexYCBSequence:
@@ -59,14 +57,14 @@ def mirror_sequence(seq: DexYCBSequence) -> DexYCBSequence:
     Used on left-hand sequences (:func:`as_right_hand`); applied twice it is the identity.
     """
     M4 = world_mirror(seq)
-    M, t = M4[:3, :3], M4[:3, 3]
     other = "right" if seq.mano_side == "left" else "left"
+    object_pos, object_quat = _mirror_poses(M4, seq.object_pos, seq.object_quat_xyzw)
     return replace(
         seq,
         mano_side=other,
-        object_pos=seq.object_pos @ M.T + t,
-        object_quat_xyzw=_mirror_rotations(M, seq.object_quat_xyzw),
-        hand_joints=seq.hand_joints @ M.T + t,
+        object_pos=object_pos,
+        object_quat_xyzw=object_quat,
+        hand_joints=seq.hand_joints @ M4[:3, :3].T + M4[:3, 3],
         cam_to_world={s: _mirror_frame(M4, T) for s, T in seq.cam_to_world.items()},
         apriltag_to_world=None if seq.apriltag_to_world is None else _mirror_frame(M4, seq.apriltag_to_world),
         meta=dict(seq.meta, mano_sides=[other], mirrored_from=seq.mano_side),
@@ -85,9 +83,7 @@ def as_right_hand(seq: DexYCBSequence) -> tuple[DexYCBSequence, bool]:
 def mirror_mesh(mesh):
     """A ``trimesh.Trimesh`` reflected by S in its own frame (trimesh flips the faces' winding with it)."""
     mirrored = mesh.copy()
-    flip = np.eye(4)
-    flip[:3, :3] = FLIP_Y
-    mirrored.apply_transform(flip)
+    mirrored.apply_transform(FLIP_Y_4)
     return mirrored
 
 
@@ -111,7 +107,6 @@ def write_mirrored_sequence(sequence_dir: str | Path, out_root: str | Path, data
     if seq.mano_side != "right":
         raise ValueError(f"{seq_dir}: expected a right-hand sequence to mirror, got {seq.mano_side!r}")
     M4 = world_mirror(seq)
-    M, t = M4[:3, :3], M4[:3, 3]
     out_seq = Path(out_root) / seq_dir.parent.name / seq_dir.name
     out_seq.mkdir(parents=True, exist_ok=True)
 
@@ -134,9 +129,8 @@ def write_mirrored_sequence(sequence_dir: str | Path, out_root: str | Path, data
         pose_y = data["pose_y"].copy()
     for k in range(pose_y.shape[1]):
         annotated = ~np.all(np.abs(pose_y[:, k] - IDENTITY_POSE_Y) < 1e-9, axis=1)
-        quat, pos = pose_y[annotated, k, :4], pose_y[annotated, k, 4:]
-        pose_y[annotated, k, :4] = _mirror_rotations(M, quat)
-        pose_y[annotated, k, 4:] = pos @ M.T + t
+        pos, quat = _mirror_poses(M4, pose_y[annotated, k, 4:], pose_y[annotated, k, :4])
+        pose_y[annotated, k, 4:], pose_y[annotated, k, :4] = pos, quat
     np.savez_compressed(out_seq / "pose.npz", pose_y=pose_y)
 
     for serial in seq.serials:

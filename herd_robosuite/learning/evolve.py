@@ -80,7 +80,7 @@ from herd_robosuite.learning.logging_utils import CsvLog, ScalarLog
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
 from herd_robosuite.learning.sampler import Sampler
-from herd_robosuite.learning.serialization import read_tensors, write_tensors
+from herd_robosuite.learning.serialization import read_tensors, write_json, write_tensors
 from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, npg_step, restore_learner
 
 METHODS = ("deps", "linear", "finetune", "scratch")
@@ -529,9 +529,7 @@ class Evolution:
             stock = evaluate(self.scene, str(self.run_dir / POLICY), robot=cfg.target.capitalize(),
                              target=cfg.target, episodes=cfg.stock_episodes, workers=cfg.workers)
             out["success_stock"] = stock["success"]
-        tmp = self.run_dir / (SUMMARY + ".tmp")
-        tmp.write_text(json.dumps(out, indent=2) + "\n")
-        os.replace(tmp, self.run_dir / SUMMARY)
+        write_json(self.run_dir / SUMMARY, out)
         return out
 
     def _figures(self) -> None:
@@ -602,10 +600,7 @@ def ship_evolved(run_dir, command: str) -> Path:
     for name in (POLICY, PATH, PROGRESS, "learning_curve.png", "path.png", "visited.png"):
         if (run_dir / name).is_file():
             shutil.copy2(run_dir / name, out / name)
-    meta = dict(summary, command=command, run_dir=None, policy=POLICY)
-    tmp = out / (SUMMARY + ".tmp")
-    tmp.write_text(json.dumps(meta, indent=2) + "\n")
-    os.replace(tmp, out / SUMMARY)
+    write_json(out / SUMMARY, dict(summary, command=command, run_dir=None, policy=POLICY))
     return out
 
 

@@ -29,6 +29,15 @@ def _describe_non_safetensors(head: bytes) -> str | None:
     return None
 
 
+def write_json(path: str | os.PathLike, data, indent: int = 2) -> Path:
+    """Write ``data`` as JSON to ``path`` atomically: a reader sees the old file or the new one, never half of one."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=indent) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
 def write_tensors(path: str | os.PathLike, tensors: dict[str, torch.Tensor], meta: dict) -> Path:
     """Write ``tensors`` and the JSON-serialisable ``meta`` to ``path`` atomically.
 
