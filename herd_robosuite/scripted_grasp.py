@@ -62,14 +62,26 @@ def _ramp(a, b, n, over=None):
     return a + s * (b - a)
 
 
-def grasp_plan(start_qpos, phases=PHASES, descent=DESCENT, lift=LIFT) -> np.ndarray:
-    """Servo targets [steps, 30] of the grasp from the hand's start state (open, palm down, above the object)."""
+# The elbow slides' moves (ARTx, ARTy, ARTz; m) of the palm-down grasp: down to the object, then up.
+TOP_APPROACH = (0.0, 0.0, DESCENT)
+TOP_LIFT = (0.0, 0.0, -LIFT)
+SLIDES = slice(0, 3)  # ARTx, ARTy, ARTz in QPOS_NAMES
+
+
+def grasp_plan(start_qpos, phases=PHASES, approach=TOP_APPROACH, lift=TOP_LIFT) -> np.ndarray:
+    """Servo targets [steps, 30] of the grasp from the hand's start state (open, ``approach`` short of the object).
+
+    ``approach`` and ``lift`` are moves of the elbow slides (ARTx, ARTy, ARTz; m): the
+    palm-down grasp descends along ARTz and rises back along it; a hand turned
+    otherwise on its mount (``herd_robosuite.dexycb.synthetic``'s side approach) moves
+    along whichever slides point at the object and up.
+    """
     start = np.asarray(start_qpos, dtype=float)
     grasp = start.copy()
-    grasp[HEIGHT] += descent
+    grasp[SLIDES] += np.asarray(approach, dtype=float)
     closed = closed_hand(grasp)
     up = closed.copy()
-    up[HEIGHT] -= lift
+    up[SLIDES] += np.asarray(lift, dtype=float)
     return np.concatenate([
         np.tile(start, (phases["settle"], 1)),
         _ramp(start, grasp, phases["descend"]),

@@ -124,9 +124,11 @@ def _grid_start(stock_cls, k: int) -> np.ndarray:
 
 
 JOINT_LIMIT_MARGIN = 0.02  # rad: how far inside its range a start joint stays, clear of the limit constraint
+IK_RESTARTS = 32  # fixed starts tried when the descent from the seed does not reach the pose
 
 
-def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float = 1e-9) -> np.ndarray:
+def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float = 1e-9,
+                   restarts: int = IK_RESTARTS) -> np.ndarray:
     """Damped least-squares IK of the stock arm: eef body pose (base frame) -> joint angles, from ``seed``.
 
     Every joint stays ``JOINT_LIMIT_MARGIN`` inside its range. A start past a limit
@@ -134,8 +136,13 @@ def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float
     effector while the limit pushes the joint back, and the arm rings between the
     two in its null space. A joint that reaches its bound drops out of the step
     (its Jacobian column is zeroed while the step would push it further), and the
-    arm's other joints take up the pose, as a redundant arm can. Raises if the pose
-    is out of reach.
+    arm's other joints take up the pose, as a redundant arm can.
+
+    A pose the descent from ``seed`` does not reach (a hand turned far from the
+    seed's, as a side approach's) is tried again from ``restarts`` fixed starts
+    spread over the joint ranges (the same ones on every machine), each with
+    ``4 * iterations`` steps; such a solution may be another configuration of the arm
+    than the seed's. Raises if none reaches the pose.
     """
     model, data = _arm_kinematics(stock_cls)
     base = model.body("robot0_base").id
@@ -143,39 +150,53 @@ def solve_arm_qpos(stock_cls, seed, pos, quat, iterations: int = 100, tol: float
     limited = model.jnt_limited[: model.nq].astype(bool)
     lo = np.where(limited, model.jnt_range[: model.nq, 0] + JOINT_LIMIT_MARGIN, -np.inf)
     hi = np.where(limited, model.jnt_range[: model.nq, 1] - JOINT_LIMIT_MARGIN, np.inf)
-    q = np.clip(np.array(seed, dtype=float), lo, hi)
-    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
-    err = np.zeros(6)
-    for _ in range(iterations):
-        data.qpos[:] = q
-        mujoco.mj_kinematics(model, data)
-        mujoco.mj_comPos(model, data)  # the Jacobian needs the dof axes
-        rb = data.xmat[base].reshape(3, 3)
-        target_world = data.xpos[base] + rb @ pos
-        err[:3] = target_world - data.xpos[eef]
-        qb = data.xquat[base]
-        qt = np.zeros(4)
-        mujoco.mju_mulQuat(qt, qb, np.asarray(quat, dtype=float))
-        qc = data.xquat[eef]
-        qerr, qinv = np.zeros(4), np.zeros(4)
-        mujoco.mju_negQuat(qinv, qc)
-        mujoco.mju_mulQuat(qerr, qt, qinv)
-        vel = np.zeros(3)
-        mujoco.mju_quat2Vel(vel, qerr, 1.0)
-        err[3:] = vel
-        if err @ err < tol**2:
-            break
-        mujoco.mj_jacBody(model, data, jacp, jacr, eef)
-        jac = np.vstack([jacp, jacr])
-        dq = _dls_step(jac, err)
-        blocked = ((q <= lo) & (dq < 0)) | ((q >= hi) & (dq > 0))
-        if blocked.any():
-            jac[:, blocked] = 0.0
+
+    def descend(q, steps):
+        q = np.clip(np.array(q, dtype=float), lo, hi)
+        jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        err = np.zeros(6)
+        for _ in range(steps):
+            data.qpos[:] = q
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)  # the Jacobian needs the dof axes
+            rb = data.xmat[base].reshape(3, 3)
+            target_world = data.xpos[base] + rb @ pos
+            err[:3] = target_world - data.xpos[eef]
+            qb = data.xquat[base]
+            qt = np.zeros(4)
+            mujoco.mju_mulQuat(qt, qb, np.asarray(quat, dtype=float))
+            qc = data.xquat[eef]
+            qerr, qinv = np.zeros(4), np.zeros(4)
+            mujoco.mju_negQuat(qinv, qc)
+            mujoco.mju_mulQuat(qerr, qt, qinv)
+            vel = np.zeros(3)
+            mujoco.mju_quat2Vel(vel, qerr, 1.0)
+            err[3:] = vel
+            if err @ err < tol**2:
+                break
+            mujoco.mj_jacBody(model, data, jacp, jacr, eef)
+            jac = np.vstack([jacp, jacr])
             dq = _dls_step(jac, err)
-        q = np.clip(q + dq, lo, hi)
-    else:
-        raise ValueError(f"{stock_cls.__name__}: no arm pose reaches the hand's start pose {pos} (residual {np.linalg.norm(err):.2e})")
-    return q
+            blocked = ((q <= lo) & (dq < 0)) | ((q >= hi) & (dq > 0))
+            if blocked.any():
+                jac[:, blocked] = 0.0
+                dq = _dls_step(jac, err)
+            q = np.clip(q + dq, lo, hi)
+        else:
+            return None, float(np.linalg.norm(err))
+        return q, 0.0
+
+    q, residual = descend(seed, iterations)
+    if q is not None:
+        return q
+    starts = np.random.default_rng(0).uniform(np.where(limited, lo, -np.pi), np.where(limited, hi, np.pi),
+                                              size=(restarts, len(lo)))
+    for start in starts:
+        q, _ = descend(start, 4 * iterations)
+        if q is not None:
+            return q
+    raise ValueError(f"{stock_cls.__name__}: no arm pose reaches the hand's start pose {np.asarray(pos).round(4)} "
+                     f"(residual {residual:.2e} from the start pose, and none from {restarts} other starts)")
 
 
 def _dls_step(jac: np.ndarray, err: np.ndarray, damping: float = 1e-4) -> np.ndarray:

@@ -62,6 +62,17 @@ def palm_in_mount(target: str, hand_qpos, end: int = 0) -> np.ndarray:
     return relative_pose(model, data, adr, hand_qpos, model.body(MOUNT).id, model.body(PALM).id)
 
 
+@functools.lru_cache(maxsize=None)
+def _forearm_axis(target: str) -> tuple:
+    palm = palm_in_mount(target, np.zeros(len(QPOS_NAMES)), end=0)[:3, 3]
+    return tuple(palm / np.linalg.norm(palm))
+
+
+def forearm_axis(target: str) -> np.ndarray:
+    """Unit vector, mount frame, from the forearm mount to the palm of the α = 0 hand at zero joints."""
+    return np.array(_forearm_axis(target))
+
+
 def clip_to_ranges(model, joint_ids, hand_qpos) -> np.ndarray:
     """``hand_qpos`` clipped into the ranges of its (limited) joints in ``model``."""
     lo, hi = model.jnt_range[joint_ids].T

@@ -15,8 +15,11 @@ Stock robots (``Sawyer``, ``Jaco``, ``Panda``) get the same placement relative t
 their own base (computed with the α = 0 hand's forearm); a stock ``Sawyer`` or
 ``Jaco`` also starts its arm where its target's alpha = 1 robot starts, a setting
 of the task (robosuite's own start pose is 0.28 / 0.59 rad away from it). A demonstration whose
-mount is not upright in the robot's orientation (its table would be tilted)
-is refused with an error.
+forearm mount is not held as the robots hold theirs (a side approach, or states retargeted
+with ``--fit-mount``) would tilt that table: it is levelled instead, turned about the hand's
+first palm position (its heading kept), and the mount keeps the demonstration's orientation
+relative to it, so the arm's start (``map_state``'s inverse kinematics) turns the hand as
+the human did. An orientation the arm cannot reach is an error of that inverse kinematics.
 
 **Task.** The object starts at the demonstration's first pose, the goal is its
 last pose (a ghost copy: visual only, no collision). Per step the object is *at
@@ -83,7 +86,10 @@ DEFAULT_SCENE = "008_pudding_box_synthetic"
 GOAL_POS_TOL = 0.05  # m
 GOAL_ANGLE_TOL = np.deg2rad(30.0)  # rad
 SUCCESS_STEPS = 30  # steps at the goal for an episode to succeed
-MAX_TABLE_TILT = np.deg2rad(1.0)  # how far from upright a demonstration's table frame may be
+LEVEL_TOL = 1e-9  # rad: a table frame tilted less than this is level (rounding) and kept as it is
+# A demonstration's forearm this far from vertical says where the human stood: the table is turned so
+# that the robot's arm reaches along it (nearer vertical, the table keeps the mount's nearest heading).
+FOREARM_HEADING_TILT = np.deg2rad(30.0)
 HAND_PREFIX = "gripper0_right_"  # robosuite's prefix of the (first) gripper's names
 # Stock robots whose herd target's alpha = 1 robot they are: demonstration states map onto them.
 STOCK_TARGETS = {"Sawyer": "sawyer", "Jaco": "jaco"}
@@ -93,6 +99,37 @@ def _quat_wxyz(R) -> np.ndarray:
     q = np.zeros(4)
     mujoco.mju_mat2Quat(q, np.ascontiguousarray(R, dtype=float).reshape(9))
     return q
+
+
+def tilt_of(T) -> float:
+    """Angle (rad) between the z axis of the frame ``T`` (4x4, in the world) and the world's z."""
+    return float(np.arccos(np.clip(T[2, 2], -1.0, 1.0)))
+
+
+def level_about(T, pivot, yaw: float) -> np.ndarray:
+    """``T`` turned about the world point ``pivot`` until it is level with heading ``yaw`` (rad about world z).
+
+    The point of ``T``'s frame at ``pivot`` stays there.
+    """
+    R, p = T[:3, :3], T[:3, 3]
+    c, s = np.cos(yaw), np.sin(yaw)
+    level = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    turn = level @ R.T  # the world-frame rotation taking R to level
+    pivot = np.asarray(pivot, dtype=float)
+    out = np.eye(4)
+    out[:3, :3] = level
+    out[:3, 3] = turn @ (p - pivot) + pivot
+    return out
+
+
+def nearest_yaw(R) -> float:
+    """The heading (rad about world z) of the level rotation nearest to ``R``: it maximises ``trace(Rz(yaw)ᵀ R)``."""
+    return float(np.arctan2(R[1, 0] - R[0, 1], R[0, 0] + R[1, 1]))
+
+
+def heading_of(direction) -> float:
+    """Heading (rad about world z) of a vector's horizontal part."""
+    return float(np.arctan2(direction[1], direction[0]))
 
 
 def normalised_servo_targets(targets, lo, hi) -> np.ndarray:
@@ -216,15 +253,25 @@ class HerdDexYCB(ManipulationEnv):
         mount_pos, mount_quat = mount_home_pose(type(arm), forearm_length(target, 0.0))
         self.base_to_world = pose_matrix(base_pos, base_quat)
         T_world_mount = self.base_to_world @ pose_matrix(mount_pos, mount_quat)
+        mount_in_table = pose_matrix(self.states.mount_pos, self.states.mount_quat_wxyz)
+        T = T_world_mount @ np.linalg.inv(mount_in_table)
         self.mount0_to_world = T_world_mount  # where the alpha = 0 robot's mount is: the demonstration's frame
-        T = T_world_mount @ np.linalg.inv(pose_matrix(self.states.mount_pos, self.states.mount_quat_wxyz))
-        tilt = float(np.arccos(np.clip(T[2, 2], -1.0, 1.0)))
-        if tilt > MAX_TABLE_TILT:
-            raise ValueError(
-                f"scene {self.scene.name}: the demonstration's forearm mount (quat {self.states.mount_quat_wxyz.round(4)}) "
-                f"is not the robot's hand orientation; its table would be tilted {np.rad2deg(tilt):.1f} deg "
-                f"(at most {np.rad2deg(MAX_TABLE_TILT):.1f}). Regenerate the demonstration for the robot's hand pose."
-            )
+        if tilt_of(T) > LEVEL_TOL:
+            # The demonstration's forearm is not held as the robots hold theirs (a side approach, a
+            # free-mount fit): level the table about the mount, which stays at the arm's home position
+            # and keeps the demonstration's orientation; the arm's start (``map_state``) turns it there.
+            forearm = mount_in_table[:3, :3] @ demo_states.forearm_axis(target)  # mount -> palm, table frame
+            if np.hypot(*forearm[:2]) > np.sin(FOREARM_HEADING_TILT):
+                # The forearm comes from where the human stood: the arm stands there, reaching along it.
+                reach = T_world_mount[:3, 3] - self.base_to_world[:3, 3]
+                yaw = heading_of(reach) - heading_of(forearm)
+            else:
+                yaw = nearest_yaw(T[:3, :3])  # the mount as near the robots' orientation as a level table allows
+            # Turn about the forearm's middle (mount to the first frame's palm): the α = 0 arm holds the
+            # mount, the α = 1 arm the palm itself, and a horizontal forearm (0.4 m) keeps both in reach.
+            palm0 = T @ mount_in_table @ demo_states.palm_in_mount(target, self.states.hand_qpos[0], end=0)
+            T = level_about(T, (T_world_mount[:3, 3] + palm0[:3, 3]) / 2, yaw)
+            self.mount0_to_world = T @ mount_in_table
         return T
 
     def _load_model(self):

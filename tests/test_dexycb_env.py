@@ -5,7 +5,7 @@ import robosuite
 
 import herd_robosuite  # noqa: F401
 from herd_robosuite.evolution import controller_config, make_env, set_alpha
-from herd_robosuite.handscene import QPOS_NAMES
+from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.tasks.dexycb_env import DemoState, quat_angle
 
 SCENE = "008_pudding_box_synthetic"
@@ -154,13 +154,23 @@ def test_stock_robot_runs_and_refuses_hand_states():
     env.close()
 
 
-def test_refuses_a_demo_in_another_hand_orientation():
+def test_a_demo_in_another_hand_orientation_gets_a_level_table_and_keeps_its_mount():
+    """Upright demos are placed exactly as the robots hold the mount; a turned one is levelled (tests/test_side_approach.py)."""
+    from herd_robosuite.models.robots import forearm_length, mount_home_pose
+    from herd_robosuite.tasks.dexycb_env import tilt_of
     from herd_robosuite.tasks.scenes import get_scene
 
+    env = make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE)
+    home = env.base_to_world @ pose_matrix(*mount_home_pose(type(env.robots[0].robot_model), forearm_length("sawyer", 0.0)))
+    assert np.array_equal(env.mount0_to_world, home)  # not levelled: the shipped demos hold the robots' mount
+    env.close()
     states = get_scene(SCENE).load_states()
     states.mount_quat_wxyz = np.array([np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0])  # forearm horizontal
-    with pytest.raises(ValueError, match="tilted"):
-        make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE, states=states)
+    env = make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE, states=states)
+    assert tilt_of(env.table_to_world) < 1e-9
+    mount_in_table = np.linalg.inv(env.table_to_world) @ env.mount0_to_world
+    np.testing.assert_allclose(mount_in_table[:3, :3], pose_matrix(np.zeros(3), states.mount_quat_wxyz)[:3, :3], atol=1e-9)
+    env.close()
 
 
 def test_poor_fits_are_refused_unless_accepted():

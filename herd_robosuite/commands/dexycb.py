@@ -19,7 +19,7 @@ def register(subparsers) -> None:
     rt.add_argument("--frame", choices=("auto", "table", "world"), default="auto", help="frame of the output states")
     rt.add_argument("--fit-mount", action="store_true",
                     help="orient the forearm mount by the palm fits instead of as the herd robots hold it "
-                         "(HerdDexYCB refuses such states)")
+                         "(a hand that comes from the side; HerdDexYCB levels its table and turns the arm's start)")
     rt.add_argument("--no-progress", action="store_true", help="no progress bar")
     rt.add_argument("--json", action="store_true", help="one JSON line")
     rt.set_defaults(func=_retarget)

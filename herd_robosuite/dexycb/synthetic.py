@@ -47,7 +47,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from herd_robosuite import scripted_grasp
 from herd_robosuite.dexycb.schema import write_sequence, ycb_id_of_class
-from herd_robosuite.handscene import QPOS_NAMES, HandScene
+from herd_robosuite.handscene import QPOS_NAMES, HandScene, pose_matrix
 from herd_robosuite.state_trajectory import StateTrajectory
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB, embedded_spec, primitive_mesh
 
@@ -64,6 +64,12 @@ MOUNT_ROTATION = Rotation.from_euler("x", np.pi)
 GRASP_HEIGHT = 0.25  # ARTz (m, + is down) of the elbow at the grasp; the lift ends at GRASP_HEIGHT - LIFT
 KNUCKLES = ("ffknuckle", "mfknuckle", "rfknuckle", "lfknuckle")
 MIN_LIFT = 0.05  # m: the task's position tolerance; a demo whose object rises less is refused
+APPROACHES = ("top", "side")
+# Table-frame turn of the side grasp (``GraspScene(approach="side")``): the palm-down palm's axes x, y, z go to
+# -z, -x, +y; the fingers then point along +x (away from the robot), the palm faces -y and the hand's width
+# stands upright. The grasp closes across the same faces of the object, turned with it.
+SIDE_TURN = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
+_INDEX = {n: i for i, n in enumerate(QPOS_NAMES)}
 ON_EDGE = (float(np.cos(np.pi / 4)), float(np.sin(np.pi / 4)), 0.0, 0.0)  # wxyz: 90 deg about x, the box's y and z swapped
 
 
@@ -115,8 +121,8 @@ class Timing:
         return int(np.floor(self.steps / control_freq * self.fps + 1e-9)) + 1
 
 
-def scene_name(ycb_class: str) -> str:
-    return f"{ycb_class}_synthetic"
+def scene_name(ycb_class: str, approach: str = "top") -> str:
+    return f"{ycb_class}_synthetic" + ("" if approach == "top" else f"_{approach}")
 
 
 def _wxyz(rot: Rotation) -> np.ndarray:
@@ -125,9 +131,20 @@ def _wxyz(rot: Rotation) -> np.ndarray:
 
 
 class GraspScene:
-    """The placement (module docstring, step 1) of one embedded object; its hand scene for kinematics."""
+    """The placement (module docstring, step 1) of one embedded object; its hand scene for kinematics.
 
-    def __init__(self, ycb_class: str, placement: Placement | None = None, clearance: float = 0.005):
+    ``approach="side"`` turns the palm-down grasp on its side (``SIDE_TURN``): the hand,
+    object and grasp as in the top grasp, turned together and set down on the table, with
+    the forearm in line with the hand (elbow hinge and wrist straight). The mount is then
+    horizontal, as a human's forearm is when reaching from the side, which no fixed
+    palm-down mount can fit.
+    """
+
+    def __init__(self, ycb_class: str, placement: Placement | None = None, clearance: float = 0.005,
+                 approach: str = "top"):
+        if approach not in APPROACHES:
+            raise ValueError(f"unknown approach {approach!r}; expected one of {APPROACHES}")
+        self.approach = approach
         self.ycb_class = ycb_class
         self.spec = embedded_spec(ycb_class)
         self.placement = placement or PLACEMENTS.get(ycb_class, Placement())
@@ -161,6 +178,51 @@ class GraspScene:
         s.set_mount(self.mount_pos, self.mount_quat)
         self.start_qpos = grasp_q.copy()
         self.start_qpos[scripted_grasp.HEIGHT] -= scripted_grasp.DESCENT
+        self.approach_move, self.lift_move = np.array(scripted_grasp.TOP_APPROACH), np.array(scripted_grasp.TOP_LIFT)
+        if approach == "side":
+            self._turn_to_side(grasp_q, clearance)
+
+    def _palm_in_mount(self, qpos) -> np.ndarray:
+        s = self.scene
+        s.set_mount(np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]))
+        s.set_qpos(qpos)
+        palm = s.body_ids(["palm"])[0]
+        return pose_matrix(s.data.xpos[palm], s.data.xquat[palm])
+
+    def _turn_to_side(self, grasp_q, clearance: float) -> None:
+        """The side grasp from the top grasp at ``grasp_q`` (class docstring)."""
+        s = self.scene
+        palm_top = pose_matrix(self.mount_pos, self.mount_quat) @ self._palm_in_mount(grasp_q)
+        object_rot = SIDE_TURN @ Rotation.from_quat(np.r_[self.object_quat[1:], self.object_quat[0]]).as_matrix()
+        half = np.abs(object_rot) @ np.asarray(self.spec.half_extents)
+        centre = np.array([0.0, 0.0, half[2]])  # resting on the table at its origin, as the top grasp's object
+        turn = np.eye(4)
+        turn[:3, :3], turn[:3, 3] = SIDE_TURN, centre - SIDE_TURN @ self.object_pos
+        palm = turn @ palm_top
+        straight = grasp_q.copy()
+        for name in scripted_grasp.PALM_DOWN:
+            straight[_INDEX[name]] = 0.0
+        # The mount's orientation puts the straight hand's palm where the turned grasp has it; its slides
+        # then point the approach (the top grasp's descent, turned) and the lift (up) into their ranges.
+        mount_rot = palm[:3, :3] @ self._palm_in_mount(straight)[:3, :3].T
+        approach = mount_rot.T @ (SIDE_TURN @ [0.0, 0.0, -scripted_grasp.DESCENT])
+        lift = mount_rot.T @ [0.0, 0.0, scripted_grasp.LIFT]
+        lo, hi = s.qpos_range[scripted_grasp.SLIDES].T
+        straight[scripted_grasp.SLIDES] = (lo + hi) / 2 + (approach - lift) / 2  # the moves centred in the ranges
+        mount = palm @ np.linalg.inv(self._palm_in_mount(straight))
+        self.object_pos, self.object_quat = centre, _wxyz(Rotation.from_matrix(object_rot))
+        s.set_object_pose(self.object_pos, self.object_quat)
+        self.mount_pos, self.mount_quat = mount[:3, 3], _wxyz(Rotation.from_matrix(mount[:3, :3]))
+        s.set_mount(self.mount_pos, self.mount_quat)
+        s.set_qpos(straight)
+        # The hand's width now stands upright: raise it (along the object's side) if its lowest finger meets the table.
+        floor = min(mujoco.mj_geomDistance(s.model, s.data, int(g), s.table_geom, 0.5, None) for g in s.hand_geoms)
+        if floor < clearance:
+            self.mount_pos = self.mount_pos + [0.0, 0.0, clearance - floor]
+            s.set_mount(self.mount_pos, self.mount_quat)
+        self.start_qpos = straight.copy()
+        self.start_qpos[scripted_grasp.SLIDES] -= approach
+        self.approach_move, self.lift_move = approach, lift
 
     def _distance(self) -> float:
         s = self.scene
@@ -175,17 +237,21 @@ class GraspScene:
             ycb_class=self.ycb_class, source="synthetic-placement",
         )
 
-    def simulate(self, timing: Timing = Timing(), target: str = "sawyer") -> dict:
-        """Step 2 of the module docstring: the true states at ``timing.fps`` (table frame) and the grasp's outcome."""
+    def simulate(self, timing: Timing = Timing(), target: str = "sawyer", min_lift: float | None = MIN_LIFT) -> dict:
+        """Step 2 of the module docstring: the true states at ``timing.fps`` (table frame) and the grasp's outcome.
+
+        A grasp that lifts the object less than ``min_lift`` (m; None: no check) is an error.
+        """
         from herd_robosuite.evolution import make_env
         from herd_robosuite.tasks.scenes import DEMO_ROOT, Scene
 
-        name = scene_name(self.ycb_class)
+        name = scene_name(self.ycb_class, self.approach)
         scene = Scene(name, self.ycb_class, DEMO_ROOT / name, DEMO_ROOT / name, True)  # only its object is used
         env = make_env("HerdDexYCB", target, 0.0, scene=scene, states=self.placement_states(timing.fps))
         try:
             env.reset_to_state(0)
-            plan = scripted_grasp.grasp_plan(self.start_qpos, phases=timing.phases)
+            plan = scripted_grasp.grasp_plan(self.start_qpos, phases=timing.phases, approach=self.approach_move,
+                                             lift=self.lift_move)
             run = scripted_grasp.run_plan(env, plan, record=True)
             world_to_table = np.linalg.inv(env.table_to_world)
             control_freq = float(env.control_freq)
@@ -199,8 +265,8 @@ class GraspScene:
         rots = Rotation.from_matrix(R) * Rotation.from_quat(run["object_quat_wxyz"][:, [1, 2, 3, 0]])
         quat = Slerp(t_sim, rots)(t).as_quat()[:, [3, 0, 1, 2]]
         lift = float(pos[-1, 2] - pos[0, 2])
-        if lift < MIN_LIFT:
-            raise RuntimeError(f"{self.ycb_class}: the simulated grasp lifted the object {lift:.3f} m (< {MIN_LIFT} m)")
+        if min_lift is not None and lift < min_lift:
+            raise RuntimeError(f"{self.ycb_class}: the simulated grasp lifted the object {lift:.3f} m (< {min_lift} m)")
         return {"hand_qpos": hand, "object_pos": pos, "object_quat_wxyz": quat, "max_lift_m": run["max_lift_m"]}
 
 
@@ -222,12 +288,18 @@ CAMERAS_IN_TABLE = (look_at((0.05, -0.55, 0.45), (0.0, 0.05, 0.08)), look_at((0.
 
 
 def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel = NoiseModel(),
-              timing: Timing = Timing(), placement: Placement | None = None) -> dict:
-    """Write one synthetic scene under ``root`` (a DexYCB-style root); returns paths and summary figures."""
+              timing: Timing = Timing(), placement: Placement | None = None, approach: str = "top",
+              min_lift: float | None = MIN_LIFT) -> dict:
+    """Write one synthetic scene under ``root`` (a DexYCB-style root); returns paths and summary figures.
+
+    ``approach="side"`` is the side grasp (``GraspScene``); turned from the top grasp, it
+    closes on the object but does not hold it up (the fingers tip it over), so it is a
+    fixture of fitting and placement (pass ``min_lift=None``), not a demonstration to replay.
+    """
     root = Path(root)
     rng = np.random.default_rng(seed)
-    grasp = GraspScene(ycb_class, placement)
-    sim = grasp.simulate(timing)
+    grasp = GraspScene(ycb_class, placement, approach=approach)
+    sim = grasp.simulate(timing, min_lift=min_lift)
     qs, obj_pos, obj_quat = sim["hand_qpos"], sim["object_pos"], sim["object_quat_wxyz"]
     scene = grasp.scene
     mano, keypoints, penetration = [], [], []
@@ -255,7 +327,7 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
     world_pos = (obj_pos + rng.normal(0, noise.object_pos_sigma_m, obj_pos.shape)) @ table_to_world[:3, :3].T + table_to_world[:3, 3]
     pose_y = np.concatenate([world_rot.as_quat(), world_pos], axis=1)[:, None, :]
 
-    name = scene_name(ycb_class)
+    name = scene_name(ycb_class, approach)
     scene_root = root / name
     meta = {
         "synthetic": True,
@@ -267,6 +339,7 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
         "noise": asdict(noise),
         "timing": asdict(timing),
         "placement": asdict(grasp.placement),
+        "approach": approach,
         "true_states": f"../{TRUE_STATES}",
     }
     seq_dir = write_sequence(
