@@ -122,6 +122,10 @@ def test_evaluate_and_follow_report_the_figures(tmp_path):
     path = np.linspace([0.3, -0.1, 0.0], [0.4, 0.1, 0.05], 15)
     out = follow(policy, path, settle_steps=5)
     assert out["figures"]["frames"] == 15 and len(out["tracking_error"]) == 15
+    reference = out["figures"]["reference"]  # the physical reference ran the same path
+    assert len(out["reference_tracking_error"]) == 15 and reference["mean_tracking_error_cm"] >= 0
+    assert np.isclose(out["figures"]["reference_ratio"],
+                      out["tracking_error"].mean() / out["reference_tracking_error"].mean(), rtol=1e-2)
     bridged = follow(policy, path, settle_steps=5, bridge=BridgeLimits())
     assert bridged["figures"]["bridge"] is True
 

@@ -13,9 +13,12 @@ from tqdm.auto import tqdm
 
 from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
+from herd_robosuite.reach.reference import JacobianReference
 from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig
 from herd_robosuite.tasks.reach import goals
 
+# What following should reach: a mean error at most 1.5x the reference's + 0.5 cm, and no penetration.
+REFERENCE_GOAL = (1.5, 0.005)  # (factor, m)
 EVAL_SEED = 20_220_000  # goals of the Table I evaluation: episode i uses seed EVAL_SEED + i
 
 
@@ -114,7 +117,7 @@ def default_obstacle(path: np.ndarray, radius: float, shoulder, seed: int = 0, g
 def follow(
     policy: ReachPolicy, path: np.ndarray, obstacle: np.ndarray | None = None, settle_steps: int = 40,
     collisions: bool = False, bridge: BridgeLimits | None = None, shield: ShieldConfig | None = None,
-    frames_every: int = 0, progress: bool = False,
+    frames_every: int = 0, progress: bool = False, reference: bool = True,
 ) -> dict:
     """Follow ``path`` (N×3, one point per control step) while avoiding the obstacle.
 
@@ -123,8 +126,11 @@ def follow(
     recording on. With ``bridge`` set, actions go through the command bridge
     (joint targets → limited joint velocities) to a simulated backend instead of
     straight to the velocity servos. With ``shield`` set, every action passes
-    the obstacle shield first (``herd_robosuite.reach.shield``). Returns the
-    figures and the time series.
+    the obstacle shield first (``herd_robosuite.reach.shield``). With ``reference``
+    (the default), the physical reference (``herd_robosuite.reach.reference``) runs
+    the same path, env and settle, and the figures carry its errors, the policy's
+    ratio to it and the goal (``REFERENCE_GOAL``). Returns the figures and the time
+    series.
     """
     path = np.asarray(path, dtype=float)
     if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2:
@@ -143,7 +149,53 @@ def follow(
             return env.place_obstacle(centre) > radius + 0.05
 
         obstacle = default_obstacle(path, radius, env.arm.workspace.shoulder, accept=clear_of_start_pose)
-    obs, info = env.reset(seed=0, options={"target_path": full_path, "obstacle": np.asarray(obstacle, float)})
+    obstacle = np.asarray(obstacle, float)
+    run = _track(env, policy.act, full_path, obstacle, bridge=bridge, shield=shield, frames_every=frames_every,
+                 progress=progress)
+    error = run["tracking_error"][settle_steps:]
+    figures = {
+        "robot": policy.robot,
+        "policy": str(policy.path),
+        "frames": len(path),
+        "control_rate_hz": round(1.0 / env.arm.control_dt, 3),
+        **_error_figures(error, run["clearance"], radius),
+        "obstacle": [round(float(x), 4) for x in obstacle],
+        "bridge": bridge is not None,
+        "shield": None if shield is None else shield.as_dict(),
+        "shield_interventions": run["shield_interventions"],
+    }
+    out = {"fingertip": run["fingertip"], "target": run["target"], "clearance": run["clearance"],
+           "shielded": run["shielded"], "tracking_error": error, "settle_steps": settle_steps,
+           "frames": run["frames"], "control_dt": env.arm.control_dt}
+    if reference:
+        ref_env = policy.make_env(task="stationary", episode_steps=settle_steps + len(path), collisions=collisions,
+                                  action_mode="velocity")
+        ref = _track(ref_env, JacobianReference(ref_env).act, full_path, obstacle)
+        ref_error = ref["tracking_error"][settle_steps:]
+        figures["reference"] = _error_figures(ref_error, ref["clearance"], radius)
+        figures["reference_ratio"] = round(float(error.mean() / max(ref_error.mean(), 1e-9)), 3)
+        goal = REFERENCE_GOAL[0] * ref_error.mean() + REFERENCE_GOAL[1]
+        figures["reference_goal_cm"] = round(100 * float(goal), 2)
+        figures["within_reference_goal"] = bool(error.mean() <= goal and not figures["obstacle_penetrated"])
+        out["reference_fingertip"], out["reference_tracking_error"] = ref["fingertip"], ref_error
+    out["figures"] = figures
+    return out
+
+
+def _error_figures(error: np.ndarray, clearance: np.ndarray, radius: float) -> dict:
+    return {
+        "mean_tracking_error_cm": round(100 * float(error.mean()), 2),
+        "max_tracking_error_cm": round(100 * float(error.max()), 2),
+        "min_clearance_cm": round(100 * float(clearance.min()), 2),
+        "obstacle_radius_cm": round(100 * radius, 2),
+        "obstacle_penetrated": bool(clearance.min() < radius),
+    }
+
+
+def _track(env, act, full_path: np.ndarray, obstacle: np.ndarray, bridge: BridgeLimits | None = None,
+           shield: ShieldConfig | None = None, frames_every: int = 0, progress: bool = False) -> dict:
+    """One run of ``act`` (observation -> action) along ``full_path``; closes ``env``."""
+    obs, info = env.reset(seed=0, options={"target_path": full_path, "obstacle": obstacle})
     command_bridge = None
     if bridge is not None:
         backend = SimulatedBackend(env.model, env.data, list(env.arm.joints))
@@ -152,7 +204,7 @@ def follow(
     fingertip, targets, clearance, shielded, frames = [], [], [], [], []
     for step in tqdm(range(len(full_path)), desc="following", disable=not progress):
         target = env.target
-        action = policy.act(obs)
+        action = act(obs)
         if obstacle_shield is not None:
             before = obstacle_shield.interventions
             action = obstacle_shield.filter(action)
@@ -164,35 +216,16 @@ def follow(
         fingertip.append(env.fingertip)
         targets.append(target)
         clearance.append(info["obstacle_distance"])
-        if render and step % frames_every == 0:
+        if frames_every > 0 and step % frames_every == 0:
             frames.append(env.render())
     env.close()
-    fingertip, targets, clearance = np.array(fingertip), np.array(targets), np.array(clearance)
-    error = np.linalg.norm(fingertip - targets, axis=1)[settle_steps:]
+    fingertip, targets = np.array(fingertip), np.array(targets)
     return {
-        "figures": {
-            "robot": policy.robot,
-            "policy": str(policy.path),
-            "frames": len(path),
-            "control_rate_hz": round(1.0 / env.arm.control_dt, 3),
-            "mean_tracking_error_cm": round(100 * float(error.mean()), 2),
-            "max_tracking_error_cm": round(100 * float(error.max()), 2),
-            "min_clearance_cm": round(100 * float(clearance.min()), 2),
-            "obstacle_radius_cm": round(100 * radius, 2),
-            "obstacle_penetrated": bool(clearance.min() < radius),
-            "obstacle": [round(float(x), 4) for x in obstacle],
-            "bridge": bridge is not None,
-            "shield": None if shield is None else shield.as_dict(),
-            "shield_interventions": None if obstacle_shield is None else obstacle_shield.interventions,
-        },
-        "fingertip": fingertip,
-        "target": targets,
-        "clearance": clearance,
+        "fingertip": fingertip, "target": targets, "clearance": np.array(clearance),
+        "tracking_error": np.linalg.norm(fingertip - targets, axis=1),
         "shielded": np.array(shielded, dtype=bool),  # per step: the shield changed the action (empty without it)
-        "tracking_error": error,
-        "settle_steps": settle_steps,
+        "shield_interventions": None if obstacle_shield is None else obstacle_shield.interventions,
         "frames": frames,
-        "control_dt": env.arm.control_dt,
     }
 
 
@@ -213,7 +246,7 @@ def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_S
     for i in tqdm(range(n_paths), desc="tracking", disable=not progress):
         rng = np.random.default_rng(seed + i)
         path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
-        figures = follow(policy, path, settle_steps=settle_steps, shield=shield)["figures"]
+        figures = follow(policy, path, settle_steps=settle_steps, shield=shield, reference=False)["figures"]
         errors.append(figures["mean_tracking_error_cm"])
         clearances.append(figures["min_clearance_cm"])
         penetrated += figures["obstacle_penetrated"]

@@ -21,7 +21,11 @@ def plot_following(result: dict, path: str | Path, title: str = "") -> Path:
         axes[0].plot(t, result["fingertip"][:, axis], color=line.get_color(), label=f"fingertip {name}")
     axes[0].set_ylabel("position (m)")
     axes[0].legend(ncol=3, fontsize=7)
-    axes[1].plot(t[settle:], 100 * result["tracking_error"], color="k")
+    axes[1].plot(t[settle:], 100 * result["tracking_error"], color="k", label="policy")
+    if "reference_tracking_error" in result:
+        axes[1].plot(t[settle:], 100 * result["reference_tracking_error"], color="tab:green", lw=0.9,
+                     label="reference (straight at the target, joint-speed limited)")
+        axes[1].legend(fontsize=7)
     axes[1].set_ylabel("tracking error (cm)")
     radius = result["figures"]["obstacle_radius_cm"]
     axes[2].plot(t, 100 * result["clearance"], color="tab:blue", label="arm to obstacle centre")
@@ -37,8 +41,10 @@ def plot_following(result: dict, path: str | Path, title: str = "") -> Path:
         ax.axvline(0.0, color="0.6", lw=0.8)
         ax.grid(alpha=0.3)
     f = result["figures"]
-    fig.suptitle(f"{title}: mean {f['mean_tracking_error_cm']} cm, max {f['max_tracking_error_cm']} cm, "
-                 f"min clearance {f['min_clearance_cm']} cm")
+    reference = (f" (reference {f['reference']['mean_tracking_error_cm']} cm, ratio {f['reference_ratio']})"
+                 if "reference" in f else "")
+    fig.suptitle(f"{title}: mean {f['mean_tracking_error_cm']} cm{reference}, max {f['max_tracking_error_cm']} cm, "
+                 f"min clearance {f['min_clearance_cm']} cm", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
