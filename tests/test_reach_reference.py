@@ -3,7 +3,7 @@ import herd_robosuite  # noqa: F401  (first: it picks MuJoCo's offscreen GL befo
 import numpy as np
 import pytest
 
-from herd_robosuite.reach.reference import JacobianReference
+from herd_robosuite.tasks.reach.reference import JacobianReference
 from herd_robosuite.tasks.reach.env import ReachEnv
 
 

@@ -36,8 +36,9 @@ def register(subparsers) -> None:
     train.add_argument("--algo", default="ppo", help="ppo, td3, sac, ddpg, a2c or trpo (ACKTR's stand-in)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--steps", type=int, default=1_000_000, help="environment steps")
-    train.add_argument("--task", choices=("plane", "stationary", "arc"), default="stationary",
-                       help="sub-task: planar goals, 3-D goals, or arc trajectories")
+    train.add_argument("--task", choices=("plane", "stationary", "arc", "motion"), default="stationary",
+                       help="sub-task: planar goals, 3-D goals, arc trajectories, or human-like motion "
+                            "(reaches, arcs, pauses and reversals at 0.2-1.2 m/s)")
     train.add_argument("--init-policy", help="experience copy: continue from this policy file")
     train.add_argument("--n-envs", type=int, help="parallel environments (default 8 on-policy, 1 off-policy)")
     train.add_argument("--vec", choices=("dummy", "subproc"), default="dummy",
@@ -53,7 +54,7 @@ def register(subparsers) -> None:
     train.add_argument("--gae-lambda", type=float, help="GAE lambda, on-policy methods (default: Table III's 0.95)")
     train.add_argument("--target-kl", type=float,
                        help="PPO/TRPO: end an update's epochs early once the policy's KL passes this")
-    train.add_argument("--episode-steps", type=int, help="control steps per episode (default 50, arcs 100)")
+    train.add_argument("--episode-steps", type=int, help="control steps per episode (default 50, arcs and motion 100)")
     train.add_argument("--arc-profile", choices=("constant", "minimum_jerk"), default="constant",
                        help="arcs at one speed (the paper's), or human-like bursts that stop (minimum jerk)")
     train.add_argument("--obstacle-max-offset", type=float, default=0.3,
@@ -69,8 +70,9 @@ def register(subparsers) -> None:
     for name, default in (("c1", 1500.0), ("c2", 10.0), ("c3", 200.0), ("c4", 0.01),
                           ("delta", 0.005), ("p", 6.0), ("d-ref", 0.03)):
         train.add_argument(f"--{name}", type=float, default=default, help=f"reward constant (default {default})")
-    train.add_argument("--action-mode", choices=("velocity", "target"), default="velocity",
-                       help="actions are joint velocities (default) or joint targets")
+    train.add_argument("--action-mode", choices=("velocity", "target", "residual"), default="velocity",
+                       help="actions are joint velocities (default), joint targets, or velocities added to the "
+                            "physical reference's (residual; observes the reference's action)")
     train.add_argument("--train-collisions", action="store_true",
                        help="arm-obstacle contacts on during training (evaluation still defaults to off)")
     train.add_argument("--reward-floor", type=float, default=-20.0,
@@ -162,7 +164,8 @@ def _train(args: argparse.Namespace) -> int:
         collisions=args.train_collisions, reward_floor=None if args.no_reward_floor else args.reward_floor, max_minutes=args.max_minutes,
         observation=ObservationConfig(cos_sin=not args.no_cos_sin, distances=not args.no_distances,
                                       target_offset=args.target_offset, obstacle_offset=args.obstacle_offset,
-                                      target_velocity=args.target_velocity),
+                                      target_velocity=args.target_velocity,
+                                      reference_action=args.action_mode == "residual"),
         reward=RewardConfig(c1=args.c1, c2=args.c2, c3=args.c3, c4=args.c4, delta=args.delta, p=args.p,
                             d_ref=args.d_ref),
         out_dir=out, init_policy=args.init_policy, checkpoint_every=args.checkpoint_every,

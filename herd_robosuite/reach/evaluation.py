@@ -8,12 +8,13 @@ hidden by the contact solver pushing the arm back.
 """
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 from tqdm.auto import tqdm
 
 from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
-from herd_robosuite.reach.reference import JacobianReference
+from herd_robosuite.tasks.reach.reference import JacobianReference
 from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig
 from herd_robosuite.tasks.reach import goals
 
@@ -127,7 +128,7 @@ def follow(
     (joint targets → limited joint velocities) to a simulated backend instead of
     straight to the velocity servos. With ``shield`` set, every action passes
     the obstacle shield first (``herd_robosuite.reach.shield``). With ``reference``
-    (the default), the physical reference (``herd_robosuite.reach.reference``) runs
+    (the default), the physical reference (``herd_robosuite.tasks.reach.reference``) runs
     the same path, env and settle, and the figures carry its errors, the policy's
     ratio to it and the goal (``REFERENCE_GOAL``). Returns the figures and the time
     series.
@@ -213,6 +214,7 @@ def _track(env, act, full_path: np.ndarray, obstacle: np.ndarray, bridge: Bridge
             obs, _, _, _, info = env.step(action)
         else:
             obs, info = _bridged_step(env, command_bridge, action)
+        mujoco.mj_kinematics(env.model, env.data)  # where the step left the arm (a step's own positions lag a substep)
         fingertip.append(env.fingertip)
         targets.append(target)
         clearance.append(info["obstacle_distance"])
@@ -231,7 +233,7 @@ def _track(env, act, full_path: np.ndarray, obstacle: np.ndarray, bridge: Bridge
 
 def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_SEED, settle_steps: int = 40,
                       shield: ShieldConfig | None = None, progress: bool = False) -> dict:
-    """``follow`` on ``n_paths`` arcs of the policy's own training distribution.
+    """``follow`` on ``n_paths`` paths of the policy's own training distribution (arcs, or human-like motion).
 
     Each arc gets the obstacle that ``follow`` places beside a recording, and the
     first point is held for ``settle_steps``, so this is the motion-capture test
@@ -240,12 +242,16 @@ def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_S
     """
     if n_paths < 1:
         raise ValueError(f"n_paths must be >= 1, got {n_paths}")
-    env = policy.make_env(task="arc")
+    motion = policy.meta["env"].get("task") == "motion"
+    env = policy.make_env(task="motion" if motion else "arc")
     max_step = env.max_target_speed * env.arm.control_dt
     errors, clearances, penetrated = [], [], 0
     for i in tqdm(range(n_paths), desc="tracking", disable=not progress):
         rng = np.random.default_rng(seed + i)
-        path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
+        if motion:
+            path = goals.sample_motion(rng, env.arm.workspace, env.episode_steps, env.arm.control_dt)
+        else:
+            path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
         figures = follow(policy, path, settle_steps=settle_steps, shield=shield, reference=False)["figures"]
         errors.append(figures["mean_tracking_error_cm"])
         clearances.append(figures["min_clearance_cm"])

@@ -10,6 +10,8 @@ to a temporary name and renamed, so a crash never leaves half a checkpoint.
 """
 from __future__ import annotations
 
+import functools
+
 import json
 import os
 from pathlib import Path
@@ -121,9 +123,33 @@ class ReachPolicy:
             return obs
         return np.clip((obs - self.obs_mean) / np.sqrt(self.obs_var + 1e-8), -OBS_CLIP, OBS_CLIP).astype(np.float32)
 
+    @property
+    def residual(self) -> bool:
+        """Trained as a residual on the physical reference (``action_mode="residual"``)."""
+        return self.meta["env"].get("action_mode") == "residual"
+
     def act(self, obs: np.ndarray) -> np.ndarray:
-        action, _ = self.policy.predict(self.normalize(np.asarray(obs, dtype=np.float32)), deterministic=True)
+        """The mean action; a residual policy's is added to the reference's it observes (a velocity action)."""
+        obs = np.asarray(obs, dtype=np.float32)
+        action, _ = self.policy.predict(self.normalize(obs), deterministic=True)
+        if self.residual:
+            action = np.clip(obs[self._reference_slice] + action, -1.0, 1.0)
         return action
 
+    @functools.cached_property
+    def _reference_slice(self) -> slice:
+        env = self.make_env()
+        start = 0
+        for name, size in env.layout:
+            if name == "reference_action":
+                env.close()
+                return slice(start, start + size)
+            start += size
+        env.close()
+        raise ValueError(f"{self.path}: a residual policy must observe the reference's action")
+
     def make_env(self, **overrides) -> ReachEnv:
+        """The env the policy runs in; a residual policy's takes its (summed) velocity actions."""
+        if self.residual:
+            overrides = {"action_mode": "velocity", **overrides}
         return env_from_meta(self.meta["env"], **overrides)

@@ -67,7 +67,7 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     scores = []
     for path in tqdm(files, desc="validating", disable=not progress):
         policy = ReachPolicy(path)
-        if policy.meta["env"]["task"] == "arc":
+        if policy.meta["env"]["task"] in ("arc", "motion"):
             result = evaluate_tracking(policy, n_paths=max(1, n_goals // 10), seed=seed, shield=shield)
             metric = "mean_tracking_error_cm"
         else:

@@ -14,9 +14,14 @@ paper. With ``action_mode="target"`` it is a desired joint configuration,
 orientation for the ball shoulder), and the joints are driven toward it with
 velocities proportional to the error, ``v = gain·(q_target − q)`` clipped to
 ``max_joint_speed``: the law of the real-robot interface
-(``herd_robosuite.bridge``), here inside the simulation. In both modes the joint
-displacement commanded in one control step (rad) is the ``a`` of the reward's
-R_A = −‖a‖².
+(``herd_robosuite.bridge``), here inside the simulation. With ``action_mode=
+"residual"`` the action is added to the physical reference's (``tasks.reach.
+reference``: joint velocities straight at the target, within the limit) and the
+sum, clipped to [-1, 1], is a velocity-mode action; the policy (which observes the
+reference's action, ``ObservationConfig.reference_action``) learns only what the
+reference lacks, and runs deployed as a velocity-mode policy (``ReachPolicy.act``
+adds the two). In every mode the joint displacement commanded in one control step
+(rad) is the ``a`` of the reward's R_A = −‖a‖².
 
 Collisions between arm and obstacle are off by default (training, as in the
 paper); the minimum distance from the arm to the obstacle centre, d_O, is
@@ -32,11 +37,12 @@ import numpy as np
 
 from herd_robosuite.bridge import JointLayout
 from herd_robosuite.tasks.reach import goals
+from herd_robosuite.tasks.reach.reference import reference_action
 from herd_robosuite.tasks.reach.reward import RewardConfig, reward_terms
 from herd_robosuite.tasks.reach.robots import ArmSpec, arm_spec, build_model
 
 GEOM_DISTANCE_MAX = 2.0  # m; distances beyond this are reported as this
-ACTION_MODES = ("target", "velocity")
+ACTION_MODES = ("target", "velocity", "residual")
 BALL_SPAN = np.pi / 2  # rad: a unit action turns the ball shoulder this far about each axis
 UNLIMITED_SPAN = np.pi  # rad: reach of a unit action on a joint without limits
 
@@ -56,7 +62,11 @@ class ObservationConfig:
     obstacle is but not where, which the policy would have to work out through
     the arm's forward kinematics, and a tracker that sees only where the target
     is falls behind a moving one by speed/gain, where one that sees its
-    velocity can feed it forward.
+    velocity can feed it forward. ``reference_action``: append the physical
+    reference's action (``tasks.reach.reference``: the joint velocities, as a
+    fraction of the limit, that head straight at the target); the ``residual``
+    action mode adds the policy's action to it, so the policy learns what the
+    reference leaves out (the obstacle) instead of relearning the arm's kinematics.
     """
 
     cos_sin: bool = True
@@ -64,6 +74,7 @@ class ObservationConfig:
     target_offset: bool = False
     obstacle_offset: bool = False
     target_velocity: bool = False
+    reference_action: bool = False
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -90,6 +101,8 @@ def observation_layout(arm: ArmSpec, model: mujoco.MjModel, config: ObservationC
         layout.append(("obstacle_offset", 3))
     if config.target_velocity:
         layout.append(("target_velocity", 3))
+    if config.reference_action:
+        layout.append(("reference_action", model.nv))
     return layout
 
 
@@ -117,6 +130,7 @@ def build_observation(
     model, data, joints, config: ObservationConfig, target: np.ndarray, obstacle: np.ndarray,
     fingertip: np.ndarray, d_target: float, d_obstacle: float, qvel: np.ndarray | None = None,
     nearest_arm_point: np.ndarray | None = None, target_velocity: np.ndarray | None = None,
+    reference_action: np.ndarray | None = None,
 ) -> np.ndarray:
     """The observation vector in ``observation_layout`` order (shared by both environments)."""
     qpos = data.qpos
@@ -142,6 +156,10 @@ def build_observation(
         if target_velocity is None:
             raise ValueError("the target_velocity observation needs the target's velocity")
         parts.append(target_velocity)
+    if config.reference_action:
+        if reference_action is None:
+            raise ValueError("the reference_action observation needs the reference's action")
+        parts.append(reference_action)
     return np.concatenate([np.asarray(p, dtype=float).ravel() for p in parts]).astype(np.float32)
 
 
@@ -178,7 +196,7 @@ class ReachEnv(gym.Env):
         self.task = goals.check_task(task)
         self.reward_config = reward or RewardConfig()
         self.obs_config = observation or ObservationConfig()
-        self.episode_steps = int(episode_steps or (100 if task == "arc" else 50))
+        self.episode_steps = int(episode_steps or (100 if task in ("arc", "motion") else 50))
         self.obstacle_max_offset = float(obstacle_max_offset)
         if not 0.0 <= inside_fraction <= 1.0:
             raise ValueError(f"inside_fraction must lie in [0, 1], got {inside_fraction}")
@@ -186,6 +204,9 @@ class ReachEnv(gym.Env):
         self.start_noise = float(start_noise)
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {action_mode!r}")
+        if action_mode == "residual" and not self.obs_config.reference_action:
+            raise ValueError("the residual action mode needs the reference's action observed "
+                             "(ObservationConfig(reference_action=True))")
         self.action_mode = action_mode
         self.target_gain = float(target_gain)
         self.arc_profile = goals.check_arc_profile(arc_profile)
@@ -326,8 +347,15 @@ class ReachEnv(gym.Env):
                 span[dof] = UNLIMITED_SPAN
         return span, low, high
 
+    def reference(self) -> np.ndarray:
+        """The physical reference's action now (``tasks.reach.reference``), velocity-mode units."""
+        return reference_action(self.model, self.data, self._fingertip, self.target, self.arm.control_dt,
+                                self.arm.max_joint_speed)
+
     def step(self, action):
         action = np.clip(np.asarray(action, dtype=float).reshape(self.model.nu), -1.0, 1.0)
+        if self.action_mode == "residual":  # on the reference the policy just observed (same state, same target)
+            action = np.clip(self._observed_reference + action, -1.0, 1.0)
         if self.action_mode == "target":
             error = self.joint_layout.error(self.joint_targets(action), self.data.qpos)
             joint_speed = np.clip(self.target_gain * error, -self.arm.max_joint_speed, self.arm.max_joint_speed)
@@ -396,6 +424,9 @@ class ReachEnv(gym.Env):
             path = goals.sample_arc(self.np_random, ws, self.episode_steps, self.arc_profile,
                                     self.max_target_speed * self.arm.control_dt)
             anchor = path[self.np_random.integers(len(path))]
+        elif self.task == "motion":
+            path = goals.sample_motion(self.np_random, ws, self.episode_steps, self.arm.control_dt)
+            anchor = path[self.np_random.integers(len(path))]
         else:
             goal = goals.sample_goal(self.np_random, ws, planar=self.task == "plane")
             path, anchor = goal[None, :], goal
@@ -405,7 +436,12 @@ class ReachEnv(gym.Env):
         return build_observation(
             self.model, self.data, self._joints, self.obs_config, self.target, self.obstacle, self.fingertip,
             d_target, d_obstacle, nearest_arm_point=self._nearest_arm_point, target_velocity=self._target_velocity,
+            reference_action=self._observe_reference() if self.obs_config.reference_action else None,
         )
+
+    def _observe_reference(self) -> np.ndarray:
+        self._observed_reference = self.reference()
+        return self._observed_reference
 
     def observe(self) -> np.ndarray:
         """The current observation (for loops that move the arm by other means, e.g. the bridge)."""

@@ -10,7 +10,10 @@
   with the bell-shaped speed of a human reaching movement (Flash and Hogan's
   minimum-jerk profile, peak 1.875x the mean speed) in a random share of the
   episode, and holds the end point: a hand that moves in bursts and stops,
-  as the recorded wrist does.
+  as the recorded wrist does;
+* ``motion``: the target moves as a human hand does (``sample_motion``): a chain of
+  minimum-jerk reaches and arcs whose peak speeds are drawn from 0.2-1.2 m/s,
+  with pauses between them and reversals that go back the way they came.
 
 In every case the obstacle centre is drawn uniformly (in volume, or in area
 for the plane) within ``max_offset`` of a goal point, and in a share
@@ -26,7 +29,8 @@ import numpy as np
 
 from herd_robosuite.tasks.reach.robots import Workspace
 
-TASKS = ("plane", "stationary", "arc")
+TASKS = ("plane", "stationary", "arc", "motion")
+MOTION_SPEEDS = (0.2, 1.2)  # m/s: peak speeds of the ``motion`` task's movements, a human hand's range
 ARC_PROFILES = ("constant", "minimum_jerk")
 MIN_JERK_PEAK = 1.875  # peak / mean speed of the minimum-jerk profile
 
@@ -133,3 +137,62 @@ def sample_arc(rng: np.random.Generator, ws: Workspace, n_points: int, profile: 
         if all(ws.contains(p) for p in points):
             return points
     raise RuntimeError("could not draw an arc inside the workspace")
+
+
+def _min_jerk_samples(length: float, peak_speed: float, dt: float) -> np.ndarray:
+    """Shares of the way (0..1) at each control step of a minimum-jerk movement of ``length`` m at ``peak_speed``."""
+    duration = max(MIN_JERK_PEAK * length / peak_speed, 2 * dt)
+    steps = max(2, int(np.ceil(duration / dt)))
+    return minimum_jerk(np.arange(1, steps + 1) / steps)
+
+
+def sample_motion(rng: np.random.Generator, ws: Workspace, n_points: int, dt: float,
+                  speeds: tuple[float, float] = MOTION_SPEEDS) -> np.ndarray:
+    """``n_points`` positions (one per control step of ``dt`` s) of a human-like hand motion in the workspace.
+
+    From a random start, movements follow each other until the points are filled:
+    a straight reach (5-25 cm), an arc (radius 5-15 cm, a quarter to three quarters
+    of a turn), a reversal (back along the previous movement, a third to all of
+    it), each timed by the minimum-jerk profile with a peak speed drawn
+    uniformly from ``speeds`` (m/s); and pauses of 0.1-0.8 s. A movement that
+    would leave the workspace is drawn again.
+    """
+    points = [sample_goal(rng, ws, planar=False)]
+    previous = None  # the last movement's points, for a reversal
+    while len(points) < n_points:
+        here = points[-1]
+        kind = rng.choice(["reach", "arc", "reverse", "pause"], p=[0.35, 0.3, 0.15, 0.2])
+        if kind == "pause":
+            points += [here] * max(1, int(round(rng.uniform(0.1, 0.8) / dt)))
+            continue
+        peak = rng.uniform(*speeds)
+        for _ in range(100):
+            if kind == "reverse" and previous is not None and len(previous) > 1:
+                back = previous[::-1][: max(2, int(len(previous) * rng.uniform(1 / 3, 1.0)))]
+                length = float(np.sum(np.linalg.norm(np.diff(back, axis=0), axis=1)))
+                share = _min_jerk_samples(max(length, 1e-3), peak, dt)
+                cumulative = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(back, axis=0), axis=1))]
+                along = share * cumulative[-1]
+                move = np.stack([np.interp(along, cumulative, back[:, k]) for k in range(3)], axis=1)
+            elif kind == "arc":
+                radius = rng.uniform(0.05, 0.15)
+                u = rng.normal(size=3)
+                u /= np.linalg.norm(u)
+                v = np.cross(u, rng.normal(size=3))
+                v /= np.linalg.norm(v)
+                sweep = rng.uniform(0.5 * np.pi, 1.5 * np.pi) * rng.choice([-1.0, 1.0])
+                centre = here - radius * u  # the arc starts here (phase 0 along u)
+                phi = sweep * _min_jerk_samples(radius * abs(sweep), peak, dt)
+                move = centre + radius * (np.cos(phi)[:, None] * u + np.sin(phi)[:, None] * v)
+            else:
+                direction = rng.normal(size=3)
+                direction /= np.linalg.norm(direction)
+                length = rng.uniform(0.05, 0.25)
+                move = here + np.outer(_min_jerk_samples(length, peak, dt) * length, direction)
+            if all(ws.contains(p) for p in move):
+                break
+        else:
+            continue  # no such movement fits from here: draw another kind
+        points += list(move)
+        previous = np.vstack([here[None], move])
+    return np.array(points[:n_points])

@@ -23,8 +23,23 @@ import numpy as np
 DLS_DAMPING = 0.01  # m: λ, keeps the step bounded near singular configurations
 
 
+def reference_action(model, data, fingertip_site: int, target, control_dt: float, max_joint_speed: float,
+                     damping: float = DLS_DAMPING) -> np.ndarray:
+    """The reference's joint velocities for the current state, as a fraction of ``max_joint_speed`` (in [-1, 1])."""
+    mujoco.mj_kinematics(model, data)  # the state as it is now (a step leaves the last substep's)
+    mujoco.mj_comPos(model, data)
+    jacp = np.zeros((3, model.nv))
+    mujoco.mj_jacSite(model, data, jacp, None, fingertip_site)
+    error = np.asarray(target, dtype=float) - data.site_xpos[fingertip_site]
+    speed = jacp.T @ np.linalg.solve(jacp @ jacp.T + damping**2 * np.eye(3), error / control_dt)
+    fastest = float(np.max(np.abs(speed)))
+    if fastest > max_joint_speed:
+        speed *= max_joint_speed / fastest
+    return speed / max_joint_speed
+
+
 class JacobianReference:
-    """Velocity-mode actions of the reference (module docstring) for a ``ReachEnv``."""
+    """The reference (module docstring) as a controller of a velocity-mode ``ReachEnv``: ``act(obs)`` like a policy."""
 
     def __init__(self, env, damping: float = DLS_DAMPING):
         if env.action_mode != "velocity":
@@ -34,18 +49,9 @@ class JacobianReference:
             raise ValueError(f"expected one velocity servo per degree of freedom, got {env.model.nu} for {env.model.nv}")
         self.env = env
         self.damping = float(damping)
-        self._jacp = np.zeros((3, env.model.nv))
 
     def act(self, obs=None) -> np.ndarray:
-        """The action for the env's current state and target (``obs`` is not needed; it matches ``policy.act``)."""
+        """The action for the env's current state and target (``obs`` is not needed)."""
         env = self.env
-        mujoco.mj_kinematics(env.model, env.data)  # the state as it is now (a step leaves the last substep's)
-        mujoco.mj_comPos(env.model, env.data)
-        mujoco.mj_jacSite(env.model, env.data, self._jacp, None, env.model.site(env.arm.fingertip_site).id)
-        J = self._jacp
-        error = env.target - env.fingertip
-        speed = J.T @ np.linalg.solve(J @ J.T + self.damping**2 * np.eye(3), error / env.arm.control_dt)
-        fastest = float(np.max(np.abs(speed)))
-        if fastest > env.arm.max_joint_speed:
-            speed *= env.arm.max_joint_speed / fastest
-        return speed / env.arm.max_joint_speed
+        return reference_action(env.model, env.data, env.model.site(env.arm.fingertip_site).id, env.target,
+                                env.arm.control_dt, env.arm.max_joint_speed, self.damping)

@@ -1,0 +1,58 @@
+"""Human-like target motion and the residual action mode: paths, and a policy that adds to the reference."""
+import herd_robosuite  # noqa: F401  (first: it picks MuJoCo's offscreen GL before mujoco is imported)
+import numpy as np
+import pytest
+
+from herd_robosuite.reach.policy_io import ReachPolicy
+from herd_robosuite.reach.training import TrainConfig, train
+from herd_robosuite.tasks.reach import goals
+from herd_robosuite.tasks.reach.env import ObservationConfig, ReachEnv
+from herd_robosuite.tasks.reach.robots import arm_spec
+
+
+@pytest.mark.parametrize("robot", ["arm5", "kinova"])
+def test_motion_paths_move_like_a_hand_and_stay_in_the_workspace(robot):
+    arm = arm_spec(robot)
+    peaks, still = [], 0
+    for seed in range(30):
+        path = goals.sample_motion(np.random.default_rng(seed), arm.workspace, 200, arm.control_dt)
+        assert path.shape == (200, 3) and all(arm.workspace.contains(p) for p in path)
+        speed = np.linalg.norm(np.diff(path, axis=0), axis=1) / arm.control_dt
+        peaks.append(speed.max())
+        still += int((speed < 1e-9).sum())
+    peaks = np.array(peaks)
+    assert peaks.max() <= goals.MOTION_SPEEDS[1] + 1e-6  # minimum-jerk peaks never pass the drawn speed
+    assert peaks.min() >= 0.15 and np.ptp(peaks) > 0.3  # fast and slow movements both occur
+    assert still > 0  # and pauses
+
+
+def test_the_residual_mode_adds_the_action_to_the_reference():
+    config = ObservationConfig(reference_action=True)
+    residual = ReachEnv(robot="arm5", task="motion", action_mode="residual", observation=config, start_noise=0.0)
+    velocity = ReachEnv(robot="arm5", task="motion", action_mode="velocity", observation=config, start_noise=0.0)
+    obs_r, _ = residual.reset(seed=3)
+    obs_v, _ = velocity.reset(seed=3)
+    np.testing.assert_array_equal(obs_r, obs_v)
+    reference = slice(len(obs_r) - residual.model.nv, len(obs_r))  # the reference's action is the last block
+    for _ in range(10):
+        nudge = np.full(residual.model.nu, 0.1)
+        obs_r, *_ = residual.step(nudge)
+        obs_v, *_ = velocity.step(np.clip(obs_v[reference] + nudge, -1, 1))
+        np.testing.assert_allclose(residual.data.qpos, velocity.data.qpos, atol=1e-12)
+    with pytest.raises(ValueError, match="reference's action observed"):
+        ReachEnv(robot="arm5", action_mode="residual")
+
+
+def test_a_residual_policy_runs_as_a_velocity_policy_on_reference_plus_residual(tmp_path):
+    cfg = TrainConfig(robot="arm5", task="motion", action_mode="residual", total_steps=512, n_steps=64,
+                      observation=ObservationConfig(reference_action=True), out_dir=str(tmp_path / "res"),
+                      progress=False)
+    train(cfg)
+    policy = ReachPolicy(tmp_path / "res" / "policy.safetensors")
+    assert policy.residual
+    env = policy.make_env()
+    assert env.action_mode == "velocity"  # deployed: the summed action drives the joints (shield, bridge)
+    obs, _ = env.reset(seed=0)
+    own, _ = policy.policy.predict(policy.normalize(obs), deterministic=True)
+    np.testing.assert_allclose(policy.act(obs), np.clip(env.reference() + own, -1, 1), atol=1e-6)
+    env.close()
