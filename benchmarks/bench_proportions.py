@@ -5,10 +5,11 @@
 For each scene and each hand of ``herd_robosuite.dexycb.proportions.PROPORTIONS``,
 ``write_rescaled_sequence`` writes the scene with every bone of the recorded hand
 scaled (0.85-1.2 per segment) into a temporary folder; ``herd retarget`` fits the
-Adroit hand to it, and the alpha = 0 Sawyer-target robot replays the states open loop
-(``bench_tasks.replay_demo``), as it replays the original's shipped states. Reported:
-keypoint fit, penetration (mean and worst frame) and the replay's outcome, against the
-original's.
+Adroit hand to it as it is (``fitted``) and with ``--calibrate-bones`` (``calibrated``:
+the recorded bones rescaled to Adroit's first), and the alpha = 0 Sawyer-target robot
+replays each's states open loop (``bench_tasks.replay_demo``), as it replays the
+original's shipped states. Reported: keypoint fit (to the keypoints the fit was given),
+penetration (mean and worst frame) and the replay's outcome, against the original's.
 
 Writes ``benchmarks/results/proportions.json``.
 """
@@ -46,21 +47,24 @@ def one(name: str, hand: str, work: Path) -> dict:
 
     scene = get_scene(name)
     folder = write_rescaled_sequence(scene.sequence_dir, work / f"{name}-{hand}", PROPORTIONS[hand], scene.dataset_root)
-    run = subprocess.run([sys.executable, "-m", "herd_robosuite.cli", "retarget", str(folder), "--no-progress", "--json"],
-                         capture_output=True, text=True)
-    if run.returncode != 0:
-        raise RuntimeError(f"herd retarget {folder} failed: {run.stderr[-2000:]}")
-    fitted = json.loads(run.stdout)
-    states = load_state_trajectory(folder / "retargeted_states.npz")
     original = scene.load_states().fit_quality()
-    return {
-        "scene": name, "hand": hand, "proportions": asdict(PROPORTIONS[hand]),
-        "fit_mm": {"original": original["keypoint_fit_mm"], "rescaled": fitted["ik_keypoint_fit_mm"]},
-        "penetration_cm3": {"mean": fitted["ik_penetration_cm3"], "worst_frame": fitted["ik_penetration_max_cm3"]},
-        "quality": fitted["quality"], "quality_problems": fitted.get("quality_problems", []),
-        "replay": {"original": fit_and_replay(name, name),
-                   "rescaled": fit_and_replay(name, str(folder), states) if fitted["quality"] == "good" else None},
-    }
+    out = {"scene": name, "hand": hand, "proportions": asdict(PROPORTIONS[hand]),
+           "original": {"fit_mm": original["keypoint_fit_mm"], "replay": fit_and_replay(name, name)}}
+    for label, extra in (("fitted", []), ("calibrated", ["--calibrate-bones"])):
+        states_path = folder / f"{label}_states.npz"
+        run = subprocess.run([sys.executable, "-m", "herd_robosuite.cli", "retarget", str(folder), "--out",
+                              str(states_path), "--no-progress", "--json", *extra], capture_output=True, text=True)
+        if run.returncode != 0:
+            raise RuntimeError(f"herd retarget {folder} failed: {run.stderr[-2000:]}")
+        fitted = json.loads(run.stdout)
+        states = load_state_trajectory(states_path)
+        out[label] = {
+            "command": "herd retarget SEQUENCE " + " ".join(extra), "fit_mm": fitted["ik_keypoint_fit_mm"],
+            "penetration_cm3": {"mean": fitted["ik_penetration_cm3"], "worst_frame": fitted["ik_penetration_max_cm3"]},
+            "quality": fitted["quality"], "bone_factors": fitted.get("bone_factors"),
+            "replay": fit_and_replay(name, str(folder), states) if fitted["quality"] == "good" else None,
+        }
+    return out
 
 
 def main() -> int:

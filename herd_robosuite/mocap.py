@@ -218,19 +218,47 @@ def map_to_workspace(
     return centre + (points - middle) * scale
 
 
+def peak_speed(path: np.ndarray, rate: float) -> float:
+    """Largest speed (m/s) between consecutive points of ``path`` sampled at ``rate`` per second."""
+    path = np.asarray(path, dtype=float)
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).max() * rate) if len(path) > 1 else 0.0
+
+
 def hand_trajectory(
     path: str | Path, marker: str, control_rate: float, centre, half_extent, units: str = "m",
-    uniform: bool = False, allow_truncated: bool = False,
+    uniform: bool = False, allow_truncated: bool = False, max_speed: float | None = None,
 ) -> dict:
-    """The one-call pipeline of ``herd reach follow``: read, fill, resample, map."""
+    """The one-call pipeline of ``herd reach follow``: read, fill, resample, map.
+
+    ``max_speed`` (m/s) slows the mapped motion down (time scaling: every frame of the
+    recording lasts longer) until its peak speed is at most that, so that an arm with
+    a lower speed limit than the hand's can follow the path exactly, only later;
+    ``time_scale`` says by how much (1: unchanged), ``peak_speed_m_s`` what the mapped
+    path reaches, and ``recording_peak_speed_m_s`` what it reached before the scaling.
+    """
+    if max_speed is not None and not (np.isfinite(max_speed) and max_speed > 0):
+        raise ValueError(f"max_speed must be a positive speed in m/s, got {max_speed}")
     recording = load_recording(path, units=units, allow_truncated=allow_truncated)
     raw, valid = recording.marker(marker)
     filled = fill_gaps(raw, valid)
     resampled = resample(filled, recording.rate, control_rate)
+    mapped = map_to_workspace(resampled, centre, half_extent, uniform=uniform)
+    peak = peak_speed(mapped, control_rate)
+    scale = 1.0
+    for _ in range(5):  # resampling at the new rate lands between the recorded frames: check and correct
+        if max_speed is None or peak_speed(mapped, control_rate) <= max_speed:
+            break
+        # The mapping only depends on the path's extent, which time scaling keeps, so map again at the slower rate.
+        scale *= peak_speed(mapped, control_rate) / max_speed
+        resampled = resample(filled, recording.rate, control_rate * scale)
+        mapped = map_to_workspace(resampled, centre, half_extent, uniform=uniform)
     return {
         "recording": recording,
         "gap_frames": int((~valid).sum()),
         "raw": filled,
         "resampled": resampled,
-        "mapped": map_to_workspace(resampled, centre, half_extent, uniform=uniform),
+        "mapped": mapped,
+        "time_scale": scale,
+        "recording_peak_speed_m_s": peak,
+        "peak_speed_m_s": peak_speed(mapped, control_rate),
     }

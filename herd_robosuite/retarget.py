@@ -50,6 +50,7 @@ position then coming from palm-stage fits (:meth:`Retargeter.place_mount`).
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -62,6 +63,7 @@ from scipy.spatial.transform import Rotation
 
 from herd_robosuite.dexycb.loader import DexYCBSequence
 from herd_robosuite.dexycb.mirror import as_right_hand, mirror_mesh
+from herd_robosuite.dexycb.proportions import bone_lengths, calibration_factors, rescale_joints
 from herd_robosuite.dexycb.schema import MANO_JOINTS, MANO_KNUCKLES, MANO_TIPS
 from herd_robosuite.handscene import PALM_POINTS, QPOS_NAMES, HandScene
 from herd_robosuite.models import adroit
@@ -99,6 +101,9 @@ class RetargetConfig:
     # ``HerdDexYCB`` requires (``ROBOT_MOUNT_QUAT``); None: the mean of the palm fits (hinges near zero).
     mount_quat_wxyz: tuple | None = None
     mount_stride: int = 4  # with a fixed mount orientation: every this many frames a palm fit places the mount
+    # Give the recorded hand the Adroit hand's bone lengths before the fit (``dexycb.proportions``): for hands
+    # of other proportions than Adroit's; the fit then follows the human's joint angles, not its fingertips.
+    calibrate_bones: bool = False
 
 
 # The herd robots' forearm mount in a table frame (z up): forearm vertical, fingers down at zero joints.
@@ -418,6 +423,18 @@ def sequence_frame(seq: DexYCBSequence, frame: str) -> tuple[str, np.ndarray]:
     raise ValueError(f"frame must be 'auto', 'table' or 'world', got {frame!r}")
 
 
+@functools.lru_cache(maxsize=1)
+def _adroit_bones() -> tuple:
+    scene = HandScene(trimesh.creation.box(extents=(0.01, 0.01, 0.01)))
+    scene.set_qpos(np.zeros(len(QPOS_NAMES)))
+    return tuple(bone_lengths(scene.mano_joints()))
+
+
+def adroit_bone_lengths() -> np.ndarray:
+    """The Adroit hand's bone lengths at MANO's 21 joints (rigid links: the same in every pose)."""
+    return np.array(_adroit_bones())
+
+
 def retarget_sequence(
     seq: DexYCBSequence,
     object_mesh: trimesh.Trimesh | None = None,
@@ -450,6 +467,11 @@ def retarget_sequence(
     joints, obj_pos, obj_quat = local.hand_joints[sel], local.object_pos[sel], local.object_qpos()[sel, 3:]
     if len(joints) == 0:
         raise ValueError(f"frames {frames} select no frame of {seq.num_frames}")
+    recorded = joints
+    factors = np.ones(21)
+    if config.calibrate_bones:
+        factors = calibration_factors(joints, adroit_bone_lengths())
+        joints = rescale_joints(joints, factors)
     retargeter = Retargeter(object_mesh, config)
     mount_pos, mount_quat, qpos, keypoints, err, vol, secs, nfev = retargeter.run(joints, obj_pos, obj_quat, progress=progress)
     return StateTrajectory(
@@ -457,7 +479,8 @@ def retarget_sequence(
         keypoints=keypoints, fps=seq.fps, frame=name, world_to_frame=world_to_frame, ycb_class=seq.ycb_class,
         source="retargeted",
         extras=dict(
-            human_keypoints=joints[:, HUMAN_KEYPOINTS], keypoint_err_m=err, penetration_m3=vol, seconds=secs,
+            human_keypoints=recorded[:, HUMAN_KEYPOINTS], keypoint_err_m=err, penetration_m3=vol, seconds=secs,
+            bone_factors=factors,
             hand_valid=seq.hand_valid[sel], object_valid=seq.object_valid[sel], evaluations=nfev,
             object_mesh_kind=np.array(mesh_kind), mano_side=np.array(recorded_side), mirrored=np.array(mirrored),
         ),

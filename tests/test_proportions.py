@@ -46,3 +46,22 @@ def test_a_rescaled_sequence_reads_back_with_the_new_hand_and_fits(tmp_path):
     fitted = json.loads(run.stdout)
     original_fit = scene.load_states().fit_quality()["keypoint_fit_mm"]
     assert original_fit < fitted["ik_keypoint_fit_mm"] < 10.0  # harder than Adroit's own hand, still a good fit
+
+
+def test_bone_calibration_measures_the_recorded_hand_and_undoes_its_proportions():
+    from herd_robosuite.dexycb.proportions import bone_lengths, calibration_factors
+    from herd_robosuite.retarget import adroit_bone_lengths
+
+    rng = np.random.default_rng(1)
+    adroit = adroit_bone_lengths()
+    assert adroit[0] == 0 and np.all(adroit[1:] > 0.005)
+    hand = PROPORTIONS["short_fingers"]
+    joints = rng.normal(size=(40, 21, 3)) * 0.05
+    for j, p in sorted(PARENT.items()):  # a hand with Adroit's bones in random poses, then given other proportions
+        direction = joints[:, j] - joints[:, p]
+        joints[:, j] = joints[:, p] + adroit[j] * direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    human = rescale_joints(joints, hand)
+    human[5] = np.nan  # a frame where the hand was missed
+    factors = calibration_factors(human, adroit)
+    np.testing.assert_allclose(factors[1:], [1 / hand.factor(j) for j in range(1, 21)], rtol=1e-9)
+    np.testing.assert_allclose(bone_lengths(rescale_joints(human[:5], factors)), bone_lengths(joints[:5]), atol=1e-12)

@@ -20,6 +20,9 @@ def register(subparsers) -> None:
     rt.add_argument("--fit-mount", action="store_true",
                     help="orient the forearm mount by the palm fits instead of as the herd robots hold it "
                          "(a hand that comes from the side; HerdDexYCB levels its table and turns the arm's start)")
+    rt.add_argument("--calibrate-bones", action="store_true",
+                    help="give the recorded hand the Adroit hand's bone lengths before the fit (hands of other "
+                         "proportions: the fit follows the human's joint angles instead of its fingertips)")
     rt.add_argument("--no-progress", action="store_true", help="no progress bar")
     rt.add_argument("--json", action="store_true", help="one JSON line")
     rt.set_defaults(func=_retarget)
@@ -87,7 +90,7 @@ def _retarget(args) -> int:
     mesh, _ = load_object_mesh(seq.mesh_path)
     in_table = args.frame == "table" or (args.frame == "auto" and seq.apriltag_to_world is not None)
     mount = ROBOT_MOUNT_QUAT if in_table and not args.fit_mount else None  # the robots' mount, upright in a table frame
-    config = RetargetConfig(frame=args.frame, mount_quat_wxyz=mount)
+    config = RetargetConfig(frame=args.frame, mount_quat_wxyz=mount, calibrate_bones=args.calibrate_bones)
     traj = retarget_sequence(seq, mesh, config, progress=not args.no_progress, frames=frames)
     out = Path(args.out) if args.out else scene.states_path
     traj.save(out)
@@ -104,6 +107,9 @@ def _retarget(args) -> int:
         "ik_penetration_max_cm3": quality["penetration_max_cm3"],
         "ik_s_per_frame": round(float(np.median(e["seconds"])), 4),
     }
+    if args.calibrate_bones:
+        factors = e["bone_factors"][1:]
+        result["bone_factors"] = {"min": round(float(factors.min()), 3), "max": round(float(factors.max()), 3)}
     result["quality"] = quality["quality"]
     if quality["problems"]:
         result["quality_problems"] = quality["problems"]

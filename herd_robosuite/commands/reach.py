@@ -3,12 +3,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 ROBOTS = ("arm5", "kinova")
 
 
 SHIPPED_TASKS = ("stationary", "arc")
+KEEPS_UP_CM = 2.0  # follow warns when even the physical reference trails the recording by more than this
 
 
 def shipped_policy(robot: str, seed: int = 0, task: str = "stationary") -> Path:
@@ -117,6 +119,9 @@ def register(subparsers) -> None:
                         help="obstacle centre (default: beside the mapped path)")
     follow.add_argument("--settle", type=int, default=40, help="control steps to reach the first point")
     follow.add_argument("--uniform-scale", action="store_true", help="one scale for all axes when mapping")
+    follow.add_argument("--max-speed", type=float, metavar="M_PER_S",
+                        help="slow the mapped recording down (time scaling) until it moves at most this fast, "
+                             "so that the arm can keep up (the output gives the time scale)")
     follow.add_argument("--bridge", action="store_true",
                         help="send actions through the command bridge (joint targets -> limited velocities)")
     follow.add_argument("--collisions", action="store_true")
@@ -224,7 +229,7 @@ def _follow(args: argparse.Namespace) -> int:
     path = args.c3d or args.csv
     traj = mocap.hand_trajectory(
         path, args.marker, 1.0 / arm.control_dt, arm.workspace.follow_centre, arm.workspace.follow_half_extent,
-        units=args.units, uniform=args.uniform_scale, allow_truncated=args.allow_truncated,
+        units=args.units, uniform=args.uniform_scale, allow_truncated=args.allow_truncated, max_speed=args.max_speed,
     )
     bridge = BridgeLimits(max_velocity=arm.max_joint_speed, rate=100.0) if args.bridge else None
     result = follow(
@@ -240,6 +245,16 @@ def _follow(args: argparse.Namespace) -> int:
                     "recording_truncated": traj["recording"].truncated})
     if traj["recording"].truncated:
         figures["recording_frames_expected"] = traj["recording"].frames_expected
+    figures.update(time_scale=round(traj["time_scale"], 3),
+                   recording_peak_speed_m_s=round(traj["recording_peak_speed_m_s"], 3),
+                   peak_speed_m_s=round(traj["peak_speed_m_s"], 3))
+    reference = figures["reference"]
+    if reference["max_tracking_error_cm"] > KEEPS_UP_CM:
+        print(f"herd: warning: the arm cannot keep up with this recording: the mapped hand moves at up to "
+              f"{figures['peak_speed_m_s']:.2f} m/s, and even going straight at it as fast as its joints allow, the "
+              f"fingertip trails it by up to {reference['max_tracking_error_cm']:.1f} cm; --max-speed "
+              f"{0.8 * reference['peak_fingertip_speed_m_s']:.2f} slows the recording to a speed it can follow",
+              file=sys.stderr)
     figures["plot"] = str(plot_following(result, out / "following.png", title=f"{args.marker} -> {policy.robot}"))
     if result["frames"]:
         figures.update(save_frames(result["frames"], out, fps=int(round(1 / result["control_dt"] / 6))))

@@ -11,6 +11,13 @@ camera sees that hand; the object and its motion are the original's, so the
 retargeting meets fingertips that no Adroit pose reaches exactly, as it would on
 a real recording. ``PROPORTIONS`` are two such hands, within 0.85-1.2 of Adroit
 per segment.
+
+The other direction is a retargeting option (``RetargetConfig.calibrate_bones``,
+``herd retarget --calibrate-bones``): :func:`calibration_factors` measures the
+recorded hand's bones (median over the frames) and rescales them to the Adroit
+hand's before the fit, so the fit matches the human's joint angles and bone
+directions with the robot's own lengths instead of stretching for fingertips
+it cannot reach.
 """
 from __future__ import annotations
 
@@ -50,14 +57,44 @@ PROPORTIONS = {
 }
 
 
-def rescale_joints(joints, proportions: HandProportions) -> np.ndarray:
-    """MANO joints ``[..., 21, 3]`` with every bone scaled (module docstring); the wrist stays."""
+def rescale_joints(joints, proportions) -> np.ndarray:
+    """MANO joints ``[..., 21, 3]`` with every bone scaled (module docstring); the wrist stays.
+
+    ``proportions``: a ``HandProportions``, or 21 factors, one per joint for the bone ending there.
+    """
     joints = np.asarray(joints, dtype=float)
+    factor = proportions.factor if isinstance(proportions, HandProportions) else np.asarray(proportions, float).__getitem__
     out = joints.copy()
     for j in sorted(PARENT):  # parents come first in MANO's order
         p = PARENT[j]
-        out[..., j, :] = out[..., p, :] + proportions.factor(j) * (joints[..., j, :] - joints[..., p, :])
+        out[..., j, :] = out[..., p, :] + factor(j) * (joints[..., j, :] - joints[..., p, :])
     return out
+
+
+def bone_lengths(joints) -> np.ndarray:
+    """Length of the bone ending at each MANO joint, ``[..., 21]`` (0 for the wrist)."""
+    joints = np.asarray(joints, dtype=float)
+    out = np.zeros(joints.shape[:-1])
+    for j, p in PARENT.items():
+        out[..., j] = np.linalg.norm(joints[..., j, :] - joints[..., p, :], axis=-1)
+    return out
+
+
+def calibration_factors(human_joints, robot_bones) -> np.ndarray:
+    """Per-bone factors that give a recorded hand the robot hand's bone lengths (``rescale_joints``).
+
+    The human's lengths are the median over the frames where the hand was seen
+    (``human_joints`` [F, 21, 3], NaN where missed), so noise and missed frames
+    barely move them.
+    """
+    human = np.asarray(human_joints, dtype=float)
+    seen = np.all(np.isfinite(human), axis=(1, 2))
+    if not seen.any():
+        raise ValueError("no frame sees the whole hand: its bone lengths cannot be measured")
+    lengths = np.median(bone_lengths(human[seen]), axis=0)
+    factors = np.ones(21)
+    factors[1:] = np.asarray(robot_bones, dtype=float)[1:] / np.maximum(lengths[1:], 1e-6)
+    return factors
 
 
 def write_rescaled_sequence(sequence_dir: str | Path, out_root: str | Path, proportions: HandProportions,

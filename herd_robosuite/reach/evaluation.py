@@ -174,6 +174,9 @@ def follow(
         ref = _track(ref_env, JacobianReference(ref_env).act, full_path, obstacle)
         ref_error = ref["tracking_error"][settle_steps:]
         figures["reference"] = _error_figures(ref_error, ref["clearance"], radius)
+        # How fast the arm moved its fingertip going flat out: the speed a recording can be slowed to.
+        figures["reference"]["peak_fingertip_speed_m_s"] = round(
+            float(np.linalg.norm(np.diff(ref["fingertip"][settle_steps:], axis=0), axis=1).max() / env.arm.control_dt), 3)
         figures["reference_ratio"] = round(float(error.mean() / max(ref_error.mean(), 1e-9)), 3)
         goal = REFERENCE_GOAL[0] * ref_error.mean() + REFERENCE_GOAL[1]
         figures["reference_goal_cm"] = round(100 * float(goal), 2)
