@@ -16,10 +16,13 @@ their own base (computed with the α = 0 hand's forearm); a stock ``Sawyer`` or
 ``Jaco`` also starts its arm where its target's alpha = 1 robot starts, a setting
 of the task (robosuite's own start pose is 0.28 / 0.59 rad away from it). A demonstration whose
 forearm mount is not held as the robots hold theirs (a side approach, or states retargeted
-with ``--fit-mount``) would tilt that table: it is levelled instead, turned about the hand's
-first palm position (its heading kept), and the mount keeps the demonstration's orientation
+with ``--fit-mount``) would tilt that table: it is levelled instead, turned about the middle
+of the forearm (mount to first palm), and the mount keeps the demonstration's orientation
 relative to it, so the arm's start (``map_state``'s inverse kinematics) turns the hand as
-the human did. An orientation the arm cannot reach is an error of that inverse kinematics.
+the human did. A forearm more than ``FOREARM_HEADING_TILT`` from vertical also sets the
+table's heading, so that the arm reaches along it from where the human stood; nearer
+vertical, the heading is the one nearest the robots' mount. An orientation the arm cannot
+reach is an error of that inverse kinematics.
 
 **Task.** The object starts at the demonstration's first pose, the goal is its
 last pose (a ghost copy: visual only, no collision). Per step the object is *at
@@ -258,8 +261,8 @@ class HerdDexYCB(ManipulationEnv):
         self.mount0_to_world = T_world_mount  # where the alpha = 0 robot's mount is: the demonstration's frame
         if tilt_of(T) > LEVEL_TOL:
             # The demonstration's forearm is not held as the robots hold theirs (a side approach, a
-            # free-mount fit): level the table about the mount, which stays at the arm's home position
-            # and keeps the demonstration's orientation; the arm's start (``map_state``) turns it there.
+            # free-mount fit): level the table; the mount keeps the demonstration's orientation on it,
+            # and the arm's start (``map_state``) turns the hand there.
             forearm = mount_in_table[:3, :3] @ demo_states.forearm_axis(target)  # mount -> palm, table frame
             if np.hypot(*forearm[:2]) > np.sin(FOREARM_HEADING_TILT):
                 # The forearm comes from where the human stood: the arm stands there, reaching along it.
