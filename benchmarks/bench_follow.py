@@ -1,6 +1,6 @@
 """Following, measured against what the arm can physically do: every recording x robot x shield.
 
-    python benchmarks/bench_follow.py [--policy arm5=PATH --policy kinova=PATH] [--label shipped] [--paths 10]
+    python benchmarks/bench_follow.py [--policy arm5=PATH --policy kinova=PATH] [--robots arm5 kinova] [--label shipped] [--paths 10]
 
 Recordings: the Vicon upper-limb wrist (``Daphnee:WRIST``), the gait recording's right
 foot (``RFT1``) and pelvis (``PV1``) markers, each mapped into the robot's follow box as
@@ -90,11 +90,12 @@ def main(argv=None) -> int:
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policy", action="append", default=[], metavar="ROBOT=PATH",
-                        help="policy per robot (default: the shipped follow policies)")
+                        help="policy per robot (default: the shipped following policies, what `herd reach follow` runs)")
     parser.add_argument("--label", default="shipped", help="names the result files")
     parser.add_argument("--paths", type=int, default=10, help="held-out synthetic motion paths")
+    parser.add_argument("--robots", nargs="*", choices=("arm5", "kinova"), default=("arm5", "kinova"))
     args = parser.parse_args(argv)
-    policies = {"arm5": str(shipped_policy("arm5", task="arc")), "kinova": str(shipped_policy("kinova", task="arc"))}
+    policies = {robot: str(shipped_policy(robot, task="motion")) for robot in ("arm5", "kinova")}
     for item in args.policy:
         robot, _, path = item.partition("=")
         if robot not in policies or not path:
@@ -102,7 +103,8 @@ def main(argv=None) -> int:
         policies[robot] = path
     command = "python benchmarks/bench_follow.py " + " ".join(sys.argv[1:] if argv is None else argv)
     data = {"label": args.label, "command": command.strip(), "policies": {}, "rows": []}
-    for robot, path in policies.items():
+    for robot in args.robots:
+        path = policies[robot]
         policy = ReachPolicy(path)
         data["policies"][robot] = str(Path(path).resolve().relative_to(REPO)) if Path(path).resolve().is_relative_to(REPO) else path
         for recording, paths in paths_for(policy, args.paths).items():

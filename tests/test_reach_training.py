@@ -145,7 +145,7 @@ def test_cli_evaluate_json(tmp_path, capsys):
     assert "trained on arm5" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("task", ["stationary", "arc"])
+@pytest.mark.parametrize("task", ["stationary", "arc", "motion"])
 @pytest.mark.parametrize("robot", ["arm5", "kinova"])
 def test_shipped_policies_load_and_act(robot, task):
     from herd_robosuite.commands.reach import shipped_policy

@@ -9,13 +9,14 @@ from pathlib import Path
 ROBOTS = ("arm5", "kinova")
 
 
-SHIPPED_TASKS = ("stationary", "arc")
+SHIPPED_TASKS = ("stationary", "arc", "motion")
 KEEPS_UP_CM = 2.0  # follow warns when even the physical reference trails the recording by more than this
 
 
 def shipped_policy(robot: str, seed: int = 0, task: str = "stationary") -> Path:
     """A PPO policy shipped for ``robot``: sub-task 1 (``stationary`` goals, the committed
-    Table I) or sub-task 2 (``arc``: moving targets, continued from the sub-task-1 policy;
+    Table I), sub-task 2 (``arc``: moving targets, continued from the sub-task-1 policy), or
+    following (``motion``: human-like target motion, a residual on the physical reference;
     what ``herd reach follow`` runs)."""
     from importlib import resources
 
@@ -113,7 +114,8 @@ def register(subparsers) -> None:
     follow.add_argument("--allow-truncated", action="store_true",
                         help="follow the frames of a C3D file that ends early (the output says it was truncated)")
     follow.add_argument("--marker", default="Daphnee:WRIST")
-    follow.add_argument("--policy", help="policy file (default: the shipped sub-task-2 (arc) PPO policy of --robot)")
+    follow.add_argument("--policy", help="policy file (default: the shipped following policy of --robot: PPO on "
+                        "human-like motion, a residual on the physical reference)")
     follow.add_argument("--robot", choices=ROBOTS, help="robot of the shipped policy (default arm5)")
     follow.add_argument("--obstacle", type=float, nargs=3, metavar=("X", "Y", "Z"),
                         help="obstacle centre (default: beside the mapped path)")
@@ -224,7 +226,7 @@ def _follow(args: argparse.Namespace) -> int:
     from herd_robosuite.reach.evaluation import follow
     from herd_robosuite.reach.plots import plot_following, save_frames
 
-    policy = _load(args, task="arc")
+    policy = _load(args, task="motion")
     arm = policy.make_env().arm
     path = args.c3d or args.csv
     traj = mocap.hand_trajectory(
