@@ -52,14 +52,21 @@ def paths_for(policy, n_paths: int) -> dict[str, list[np.ndarray]]:
     return out
 
 
+def _mean(figures: list[dict], key: str) -> float:
+    """The mean over paths of one figure (cm, 2 decimals)."""
+    return round(float(np.mean([f[key] for f in figures])), 2)
+
+
 def row(policy, paths: list[np.ndarray], shield) -> dict:
     from herd_robosuite.reach.evaluation import follow
 
     runs = [follow(policy, p, shield=shield)["figures"] for p in paths]
-    mean = lambda key: round(float(np.mean([r[key] for r in runs])), 2)  # noqa: E731
-    ref = lambda key: round(float(np.mean([r["reference"][key] for r in runs])), 2)  # noqa: E731
-    out = {"paths": len(runs), "policy_mean_cm": mean("mean_tracking_error_cm"), "policy_max_cm": mean("max_tracking_error_cm"),
-           "reference_mean_cm": ref("mean_tracking_error_cm"), "reference_max_cm": ref("max_tracking_error_cm"),
+    policy_runs, reference_runs = runs, [r["reference"] for r in runs]
+    out = {"paths": len(runs),
+           "policy_mean_cm": _mean(policy_runs, "mean_tracking_error_cm"),
+           "policy_max_cm": _mean(policy_runs, "max_tracking_error_cm"),
+           "reference_mean_cm": _mean(reference_runs, "mean_tracking_error_cm"),
+           "reference_max_cm": _mean(reference_runs, "max_tracking_error_cm"),
            "min_clearance_cm": round(float(min(r["min_clearance_cm"] for r in runs)), 2),
            "penetrated": int(sum(r["obstacle_penetrated"] for r in runs))}
     out["ratio"] = round(out["policy_mean_cm"] / max(out["reference_mean_cm"], 1e-9), 2)

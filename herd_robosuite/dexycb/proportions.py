@@ -50,6 +50,10 @@ class HandProportions:
         finger = FINGERS[(joint - 1) // 4]
         return self.thumb if finger == "thumb" else getattr(self, BONES[(joint - 1) % 4])
 
+    def factors(self) -> np.ndarray:
+        """The 21 factors, one per MANO joint for the bone ending there (1 for the wrist)."""
+        return np.array([1.0] + [self.factor(j) for j in range(1, 21)])
+
 
 PROPORTIONS = {
     "long_fingers": HandProportions(palm=1.05, proximal=1.15, middle=1.2, distal=1.1, thumb=1.1),
@@ -63,11 +67,11 @@ def rescale_joints(joints, proportions) -> np.ndarray:
     ``proportions``: a ``HandProportions``, or 21 factors, one per joint for the bone ending there.
     """
     joints = np.asarray(joints, dtype=float)
-    factor = proportions.factor if isinstance(proportions, HandProportions) else np.asarray(proportions, float).__getitem__
+    factors = proportions.factors() if isinstance(proportions, HandProportions) else np.asarray(proportions, float)
     out = joints.copy()
     for j in sorted(PARENT):  # parents come first in MANO's order
         p = PARENT[j]
-        out[..., j, :] = out[..., p, :] + factor(j) * (joints[..., j, :] - joints[..., p, :])
+        out[..., j, :] = out[..., p, :] + factors[j] * (joints[..., j, :] - joints[..., p, :])
     return out
 
 
