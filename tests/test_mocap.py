@@ -123,3 +123,20 @@ def test_hand_trajectory_pipeline(mocap_dir):
                                 centre=[0.36, 0, 0], half_extent=[0.1, 0.15, 0.12])
     assert out["resampled"].shape == (116, 3)  # 5.79 s at 20 Hz
     assert np.allclose(out["mapped"].max(axis=0), [0.46, 0.15, 0.12])
+
+
+def test_a_speed_limit_slows_the_mapped_recording_and_keeps_its_shape(mocap_dir):
+    """Teleoperation within the arm's speed: time scaling, the path's extent and order unchanged."""
+    args = (mocap_dir / "vicon_upper_limb_box.c3d", "Daphnee:WRIST", 20.0, (0.4, 0.0, 0.1), (0.1, 0.15, 0.1))
+    free = mocap.hand_trajectory(*args)
+    assert free["time_scale"] == 1.0 and free["peak_speed_m_s"] == free["recording_peak_speed_m_s"] > 0.3
+    slow = mocap.hand_trajectory(*args, max_speed=0.3)
+    assert slow["peak_speed_m_s"] <= 0.3 and slow["time_scale"] > 1.5
+    assert slow["recording_peak_speed_m_s"] == free["peak_speed_m_s"]
+    assert len(slow["mapped"]) == pytest.approx(slow["time_scale"] * len(free["mapped"]), rel=0.02)
+    np.testing.assert_allclose(slow["mapped"].min(0), free["mapped"].min(0), atol=2e-3)
+    np.testing.assert_allclose(slow["mapped"].max(0), free["mapped"].max(0), atol=2e-3)
+    np.testing.assert_allclose(slow["mapped"][0], free["mapped"][0], atol=1e-9)  # same start
+    assert np.linalg.norm(slow["mapped"][-1] - free["mapped"][-1]) < 0.01  # same end, to the last resampled frame
+    with pytest.raises(ValueError, match="max_speed"):
+        mocap.hand_trajectory(*args, max_speed=0.0)
