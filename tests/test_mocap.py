@@ -136,7 +136,8 @@ def test_a_speed_limit_slows_the_mapped_recording_and_keeps_its_shape(mocap_dir)
     assert len(slow["mapped"]) == pytest.approx(slow["time_scale"] * len(free["mapped"]), rel=0.02)
     np.testing.assert_allclose(slow["mapped"].min(0), free["mapped"].min(0), atol=2e-3)
     np.testing.assert_allclose(slow["mapped"].max(0), free["mapped"].max(0), atol=2e-3)
-    np.testing.assert_allclose(slow["mapped"][0], free["mapped"][0], atol=1e-9)  # same start
+    # same start (to 0.1 mm: the mapping normalises by the resampled extent, which moves with the samples)
+    np.testing.assert_allclose(slow["mapped"][0], free["mapped"][0], atol=1e-4)
     assert np.linalg.norm(slow["mapped"][-1] - free["mapped"][-1]) < 0.01  # same end, to the last resampled frame
     with pytest.raises(ValueError, match="max_speed"):
         mocap.hand_trajectory(*args, max_speed=0.0)
