@@ -69,7 +69,6 @@ APPROACHES = ("top", "side")
 # -z, -x, +y; the fingers then point along +x (away from the robot), the palm faces -y and the hand's width
 # stands upright. The grasp closes across the same faces of the object, turned with it.
 SIDE_TURN = np.array([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])
-_INDEX = {n: i for i, n in enumerate(QPOS_NAMES)}
 ON_EDGE = (float(np.cos(np.pi / 4)), float(np.sin(np.pi / 4)), 0.0, 0.0)  # wxyz: 90 deg about x, the box's y and z swapped
 
 
@@ -201,7 +200,7 @@ class GraspScene:
         palm = turn @ palm_top
         straight = grasp_q.copy()
         for name in scripted_grasp.PALM_DOWN:
-            straight[_INDEX[name]] = 0.0
+            straight[QPOS_NAMES.index(name)] = 0.0
         # The mount's orientation puts the straight hand's palm where the turned grasp has it; its slides
         # then point the approach (the top grasp's descent, turned) and the lift (up) into their ranges.
         mount_rot = palm[:3, :3] @ self._palm_in_mount(straight)[:3, :3].T
