@@ -243,15 +243,16 @@ def hand_trajectory(
     filled = fill_gaps(raw, valid)
     resampled = resample(filled, recording.rate, control_rate)
     mapped = map_to_workspace(resampled, centre, half_extent, uniform=uniform)
-    peak = peak_speed(mapped, control_rate)
+    peak = speed = peak_speed(mapped, control_rate)
     scale = 1.0
     for _ in range(5):  # resampling at the new rate lands between the recorded frames: check and correct
-        if max_speed is None or peak_speed(mapped, control_rate) <= max_speed:
+        if max_speed is None or speed <= max_speed:
             break
         # The mapping only depends on the path's extent, which time scaling keeps, so map again at the slower rate.
-        scale *= peak_speed(mapped, control_rate) / max_speed
+        scale *= speed / max_speed
         resampled = resample(filled, recording.rate, control_rate * scale)
         mapped = map_to_workspace(resampled, centre, half_extent, uniform=uniform)
+        speed = peak_speed(mapped, control_rate)
     return {
         "recording": recording,
         "gap_frames": int((~valid).sum()),
@@ -260,5 +261,5 @@ def hand_trajectory(
         "mapped": mapped,
         "time_scale": scale,
         "recording_peak_speed_m_s": peak,
-        "peak_speed_m_s": peak_speed(mapped, control_rate),
+        "peak_speed_m_s": speed,
     }

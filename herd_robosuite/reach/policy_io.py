@@ -10,8 +10,6 @@ to a temporary name and renamed, so a crash never leaves half a checkpoint.
 """
 from __future__ import annotations
 
-import functools
-
 import json
 import os
 from pathlib import Path
@@ -91,6 +89,16 @@ def build_sb3_policy(algo: str, observation_space, action_space) -> torch.nn.Mod
     return policy_class(observation_space, action_space, lambda _: 0.0, net_arch=list(NET_ARCH), **extra)
 
 
+def _block(layout: list[tuple[str, int]], name: str) -> slice | None:
+    """Where the observation block ``name`` lies in an observation of ``layout`` (None: not observed)."""
+    start = 0
+    for block, size in layout:
+        if block == name:
+            return slice(start, start + size)
+        start += size
+    return None
+
+
 class ReachPolicy:
     """A trained policy ready to act: normalises observations, returns the mean action."""
 
@@ -100,6 +108,8 @@ class ReachPolicy:
         self.algo = check_algo(self.meta["algo"])
         probe = env_from_meta(self.meta["env"])
         self.observation_space, self.action_space = probe.observation_space, probe.action_space
+        # A residual env observes the reference's action (ReachEnv refuses one that does not).
+        self._reference_slice = _block(probe.layout, "reference_action") if self.residual else None
         probe.close()
         self.policy = build_sb3_policy(self.algo, self.observation_space, self.action_space)
         state = {k[len("policy."):]: v for k, v in tensors.items() if k.startswith("policy.")}
@@ -135,18 +145,6 @@ class ReachPolicy:
         if self.residual:
             action = np.clip(obs[self._reference_slice] + action, -1.0, 1.0)
         return action
-
-    @functools.cached_property
-    def _reference_slice(self) -> slice:
-        env = self.make_env()
-        start = 0
-        for name, size in env.layout:
-            if name == "reference_action":
-                env.close()
-                return slice(start, start + size)
-            start += size
-        env.close()
-        raise ValueError(f"{self.path}: a residual policy must observe the reference's action")
 
     def make_env(self, **overrides) -> ReachEnv:
         """The env the policy runs in; a residual policy's takes its (summed) velocity actions."""

@@ -169,9 +169,9 @@ def sample_motion(rng: np.random.Generator, ws: Workspace, n_points: int, dt: fl
         for _ in range(100):
             if kind == "reverse" and previous is not None and len(previous) > 1:
                 back = previous[::-1][: max(2, int(len(previous) * rng.uniform(1 / 3, 1.0)))]
-                length = float(np.sum(np.linalg.norm(np.diff(back, axis=0), axis=1)))
-                share = _min_jerk_samples(max(length, 1e-3), peak, dt)
-                cumulative = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(back, axis=0), axis=1))]
+                segments = np.linalg.norm(np.diff(back, axis=0), axis=1)
+                share = _min_jerk_samples(max(float(np.sum(segments)), 1e-3), peak, dt)
+                cumulative = np.r_[0.0, np.cumsum(segments)]
                 along = share * cumulative[-1]
                 move = np.stack([np.interp(along, cumulative, back[:, k]) for k in range(3)], axis=1)
             elif kind == "arc":
