@@ -16,7 +16,6 @@ from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
 from herd_robosuite.tasks.reach.reference import JacobianReference
 from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig
-from herd_robosuite.tasks.reach import goals
 
 # What following should reach: a mean error at most 1.5x the reference's + 0.5 cm, and no penetration.
 REFERENCE_GOAL = (1.5, 0.005)  # (factor, m)
@@ -245,16 +244,10 @@ def evaluate_tracking(policy: ReachPolicy, n_paths: int = 30, seed: int = EVAL_S
     """
     if n_paths < 1:
         raise ValueError(f"n_paths must be >= 1, got {n_paths}")
-    motion = policy.meta["env"].get("task") == "motion"
-    env = policy.make_env(task="motion" if motion else "arc")
-    max_step = env.max_target_speed * env.arm.control_dt
+    env = policy.make_env(task="motion" if policy.meta["env"].get("task") == "motion" else "arc")
     errors, clearances, penetrated = [], [], 0
     for i in tqdm(range(n_paths), desc="tracking", disable=not progress):
-        rng = np.random.default_rng(seed + i)
-        if motion:
-            path = goals.sample_motion(rng, env.arm.workspace, env.episode_steps, env.arm.control_dt)
-        else:
-            path = goals.sample_arc(rng, env.arm.workspace, env.episode_steps, env.arc_profile, max_step)
+        path = env.sample_path(np.random.default_rng(seed + i))
         figures = follow(policy, path, settle_steps=settle_steps, shield=shield, reference=False)["figures"]
         errors.append(figures["mean_tracking_error_cm"])
         clearances.append(figures["min_clearance_cm"])

@@ -21,6 +21,7 @@ from tqdm.auto import tqdm
 from herd_robosuite.reach.evaluation import EVAL_SEED, evaluate, evaluate_tracking
 from herd_robosuite.reach.policy_io import ReachPolicy, copy_policy_file, read_policy_file
 from herd_robosuite.reach.shield import ShieldConfig
+from herd_robosuite.tasks.reach.env import MOVING_TASKS
 
 VALIDATION_SEED = 10_000_000  # validation episode i uses seed VALIDATION_SEED + i
 TABLE_I_GOALS = 100  # episodes of the Table I evaluation, whose seeds validation must avoid
@@ -67,7 +68,7 @@ def select_best(run_dir: str | Path, n_goals: int = 300, seed: int = VALIDATION_
     scores = []
     for path in tqdm(files, desc="validating", disable=not progress):
         policy = ReachPolicy(path)
-        if policy.meta["env"]["task"] in ("arc", "motion"):
+        if policy.meta["env"]["task"] in MOVING_TASKS:
             result = evaluate_tracking(policy, n_paths=max(1, n_goals // 10), seed=seed, shield=shield)
             metric = "mean_tracking_error_cm"
         else:

@@ -43,6 +43,7 @@ from herd_robosuite.tasks.reach.robots import ArmSpec, arm_spec, build_model
 
 GEOM_DISTANCE_MAX = 2.0  # m; distances beyond this are reported as this
 ACTION_MODES = ("target", "velocity", "residual")
+MOVING_TASKS = ("arc", "motion")  # tasks whose target moves along a path
 BALL_SPAN = np.pi / 2  # rad: a unit action turns the ball shoulder this far about each axis
 UNLIMITED_SPAN = np.pi  # rad: reach of a unit action on a joint without limits
 
@@ -196,7 +197,7 @@ class ReachEnv(gym.Env):
         self.task = goals.check_task(task)
         self.reward_config = reward or RewardConfig()
         self.obs_config = observation or ObservationConfig()
-        self.episode_steps = int(episode_steps or (100 if task in ("arc", "motion") else 50))
+        self.episode_steps = int(episode_steps or (100 if task in MOVING_TASKS else 50))
         self.obstacle_max_offset = float(obstacle_max_offset)
         if not 0.0 <= inside_fraction <= 1.0:
             raise ValueError(f"inside_fraction must lie in [0, 1], got {inside_fraction}")
@@ -418,14 +419,20 @@ class ReachEnv(gym.Env):
                 return centre
         return centre
 
-    def _draw_scene(self) -> tuple[np.ndarray, np.ndarray]:
+    def sample_path(self, rng: np.random.Generator) -> np.ndarray:
+        """A moving target's path for this env's task (``arc`` or ``motion``), one point per control step."""
         ws = self.arm.workspace
         if self.task == "arc":
-            path = goals.sample_arc(self.np_random, ws, self.episode_steps, self.arc_profile,
+            return goals.sample_arc(rng, ws, self.episode_steps, self.arc_profile,
                                     self.max_target_speed * self.arm.control_dt)
-            anchor = path[self.np_random.integers(len(path))]
-        elif self.task == "motion":
-            path = goals.sample_motion(self.np_random, ws, self.episode_steps, self.arm.control_dt)
+        if self.task == "motion":
+            return goals.sample_motion(rng, ws, self.episode_steps, self.arm.control_dt)
+        raise ValueError(f"task {self.task!r} has no moving target; expected one of {MOVING_TASKS}")
+
+    def _draw_scene(self) -> tuple[np.ndarray, np.ndarray]:
+        ws = self.arm.workspace
+        if self.task in MOVING_TASKS:
+            path = self.sample_path(self.np_random)
             anchor = path[self.np_random.integers(len(path))]
         else:
             goal = goals.sample_goal(self.np_random, ws, planar=self.task == "plane")
