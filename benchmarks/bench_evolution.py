@@ -33,11 +33,45 @@ ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "ga
             "switch_fraction", "command")
 
 
+DEFAULT_CAP = 600_000
+CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped run
+
+
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
-              gate: str = "sampled") -> str:
+              gate: str = "sampled", max_steps: int = DEFAULT_CAP) -> str:
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
-             + (["gate-mean"] if gate == "mean" else []) + [f"seed{seed}"])
+             + (["gate-mean"] if gate == "mean" else [])
+             + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
+
+
+def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> str | None:
+    """A new run under a larger cap starts from the same cell's run capped under a smaller one, if any.
+
+    ``uncapped_name`` is the cell's name under the default cap. The capped run's folder is copied,
+    never changed, so its row stays as it was; the copy then resumes (``evolve`` goes on from a
+    capped checkpoint when the cap is larger). Returns the name of the run it continues.
+    """
+    import re
+    import shutil
+
+    from herd_robosuite.learning.serialization import read_tensors
+
+    if run_dir.exists():
+        return None
+    stem, seed = uncapped_name.rsplit("-seed", 1)
+    sources = {DEFAULT_CAP: RUNS / uncapped_name}
+    for folder in RUNS.glob(f"{stem}-cap*k-seed{seed}"):
+        match = re.fullmatch(rf"{re.escape(stem)}-cap(\d+)k-seed{seed}", folder.name)
+        if match:
+            sources[int(match.group(1)) * 1000] = folder
+    for cap in sorted((c for c in sources if c < max_steps), reverse=True):
+        checkpoint = sources[cap] / "evolution.safetensors"
+        if checkpoint.exists() and read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] == "capped":
+            shutil.copytree(sources[cap], run_dir)
+            write_json(run_dir / CONTINUED, {"continues": sources[cap].name, "cap": cap})
+            return sources[cap].name
+    return None
 
 
 def parse_cell(text: str) -> tuple[str, str, str | None]:
@@ -52,7 +86,7 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
 
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
-                                         r["seed"]))
+                                         r["seed"], r["max_steps"]))
     write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
@@ -60,16 +94,17 @@ def write_tables(rows: list[dict]) -> None:
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
              "(`herd evolve --gate`).", "",
-             "| target | method | jacobian | preset | metric | gate | seed | status | steps | wall (min) | rounds | "
+             "| target | method | jacobian | preset | metric | gate | seed | cap | status | steps | wall (min) | rounds | "
              "success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
+                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['max_steps']:,}{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
-    lines += ["", "Commands: each row's `command` in evolution.json."]
+    lines += ["", "Commands: each row's `command` in evolution.json. A row marked continued resumed the same cell's "
+              "run capped under a smaller cap (its `continues`), so its steps and wall time include that run's."]
     (RESULTS / "evolution.md").write_text("\n".join(lines) + "\n")
 
 
@@ -145,11 +180,15 @@ def main() -> int:
             config = config_from_preset(args.preset, target=target, method=method, seed=seed,
                                         jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name = cell_name(target, method, jacobian if method == "deps" else None, args.preset, seed,
-                             config.step_metric, config.gate)
-            run_dir = RUNS / name
+            name_of = lambda cap: cell_name(target, method, jacobian if method == "deps" else None,  # noqa: E731
+                                            args.preset, seed, config.step_metric, config.gate, cap)
+            run_dir = RUNS / name_of(args.max_steps)
+            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps)
+            continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
+                         if (run_dir / CONTINUED).exists() else None)
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
-            print(f"== {name} ({'resuming' if config.resume else 'new'})", flush=True)
+            how = f"continuing {continues} past its cap" if continues else "resuming" if config.resume else "new"
+            print(f"== {run_dir.name} ({how})", flush=True)
             result = evolve(config)
             render_run(run_dir)
             command = (f"herd evolve --target {target} --method {method} --preset {args.preset} --seed {seed} "
@@ -158,10 +197,10 @@ def main() -> int:
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
                        + (f" --gate {args.gate}" if args.gate else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
-            row.update(max_steps=args.max_steps, command=command,
+            row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
             same = lambda r: all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
-                                                             "step_metric", "gate"))
+                                                             "step_metric", "gate", "max_steps"))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -192,3 +192,22 @@ def test_the_mean_gate_passes_a_robot_whose_mean_succeeds_where_sampled_actions_
     assert sampled["npg_updates"] == 1
     assert mean["rounds"] == 1 and float(mean["rows"][0]["success_rate"]) == 1.0
     assert mean["npg_updates"] == 0 and mean["gate"] == "mean"
+
+
+def test_a_capped_run_resumed_under_a_larger_cap_goes_on_from_where_it_stopped(reference, tmp_path):
+    import shutil
+
+    ref_dir, ref = reference
+    run_dir = tmp_path / "continued"
+    shutil.copytree(ref_dir, run_dir)
+    result = evolve(_quick(run_dir, max_steps=2 * CAP, resume=True))
+    assert result["steps"] > ref["steps"] and result["status"] in ("capped", "done")
+    assert result["success_target"] is not None  # evaluated again at the new end
+    path, before = _path(run_dir), _path(ref_dir)
+    assert len(path) >= len(before) and path[:len(before)] == before
+    assert np.all(np.array(result["alpha_final"]) >= np.array(ref["alpha_final"]))
+    rows = {}
+    for name, folder in (("before", ref_dir), ("after", run_dir)):
+        with open(folder / PROGRESS, newline="") as handle:
+            rows[name] = list(csv.DictReader(handle))
+    assert len(rows["after"]) > len(rows["before"]) and rows["after"][:len(rows["before"])] == rows["before"]

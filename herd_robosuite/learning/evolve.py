@@ -51,7 +51,8 @@ with a fresh policy and the expert's reverse curriculum along the
 demonstration (step 5's batches start where the curriculum says; the goal test
 applies once it starts them at the initial state). Every episode counts in
 ``steps``: probes, Jacobian rollouts, training and evaluations. A run stops at
-``max_steps`` with its success on the target robot evaluated there.
+``max_steps`` with its success on the target robot evaluated there; resumed
+with a larger ``max_steps``, a capped run goes on from where it stopped.
 
 Every episode runs on a sampler worker whose one environment is moved between
 robots in place (``HandTaskEnv.set_alpha``, about a millisecond); nothing is
@@ -333,6 +334,13 @@ class Evolution:
         self.state = EvolveState(**meta["state"])
         if self.curriculum is not None:
             self.curriculum.load_state_dict(meta["curriculum"])
+        st = self.state
+        if st.phase == "capped" and st.steps < self.config.max_steps:
+            # A larger cap continues a capped run where it stopped: the cap only ever falls between
+            # batches, so the phase it interrupted is the one its alpha is in. The evaluation taken at
+            # the old cap stays counted in ``steps``; the run is evaluated again when it ends.
+            st.phase = "goal" if np.array_equal(np.asarray(st.alpha), self.goal) else "path"
+            st.success_target = None
 
     # ------------------------------------------------------------- batches
     def _hold_idle(self, alpha_far: np.ndarray) -> None:
