@@ -136,8 +136,14 @@ def in_progress() -> list[dict]:
 
 
 def report() -> None:
-    """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``."""
+    """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``,
+    and redraw their figures (a killed run's are the last it drew)."""
+    from herd_robosuite.learning.evolve import draw_figures, render_run
+
     rows = in_progress()
+    for r in rows:
+        draw_figures(RUNS / r["run"])
+        render_run(RUNS / r["run"])
     write_json(RESULTS / "evolution_in_progress.json", rows)
     finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     write_tables(finished)

@@ -512,7 +512,7 @@ class Evolution:
         finally:
             self.sampler.close()
             self.layout_env.close()
-        self._figures()
+        draw_figures(self.run_dir)
         return result
 
     def _summary(self) -> dict:
@@ -539,16 +539,6 @@ class Evolution:
             out["success_stock"] = stock["success"]
         write_json(self.run_dir / SUMMARY, out)
         return out
-
-    def _figures(self) -> None:
-        from herd_robosuite.learning.evolve_figures import plot_path, plot_progress
-
-        if (self.run_dir / PROGRESS).exists():
-            plot_progress(self.run_dir / PROGRESS, self.run_dir / "learning_curve.png",
-                          title=f"{self.config.method} → {self.config.target}")
-        if self.state.path:
-            plot_path(self.state.path, self.space, self.run_dir / "path.png",
-                      title=f"{self.config.method} path → {self.config.target}")
 
 
 def passes(success: float, threshold: float) -> bool:
@@ -610,6 +600,25 @@ def ship_evolved(run_dir, command: str) -> Path:
             shutil.copy2(run_dir / name, out / name)
     write_json(out / SUMMARY, dict(summary, command=command, run_dir=None, policy=POLICY))
     return out
+
+
+def draw_figures(run_dir) -> None:
+    """``learning_curve.png`` and ``path.png`` of a run as its checkpoint stands, finished or not.
+
+    ``evolve`` draws them when it returns; a run that was killed keeps the last ones drawn, and
+    this brings them up to date (``benchmarks/bench_evolution.py --report`` calls it).
+    """
+    from herd_robosuite.learning.evolve_figures import plot_path, plot_progress
+    from herd_robosuite.models.space import load_space
+
+    run_dir = Path(run_dir)
+    _, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")
+    config, rows = meta["config"], meta["state"]["path"]
+    if (run_dir / PROGRESS).exists():
+        plot_progress(run_dir / PROGRESS, run_dir / "learning_curve.png", title=f"{config['method']} → {config['target']}")
+    if rows:
+        plot_path(rows, load_space(config["target"]), run_dir / "path.png",
+                  title=f"{config['method']} path → {config['target']}")
 
 
 def render_run(run_dir) -> str | None:
