@@ -85,7 +85,9 @@ def register(subparsers) -> None:
     ev.add_argument("--backend", default="process", choices=("process", "ray"))
     ev.add_argument("--run-dir", help="checkpoint, logs and figures "
                                       "(default runs/evolve/SCENE/TARGET-METHOD-PRESET-seedSEED)")
-    ev.add_argument("--resume", action="store_true", help="continue the run in --run-dir (after a stop or a kill; a capped run goes on under a larger --max-steps)")
+    ev.add_argument("--resume", action="store_true",
+                    help="continue the run in --run-dir (after a stop or a kill; a capped run goes on "
+                         "under a larger --max-steps)")
     ev.add_argument("--no-render", action="store_true", help="skip the picture of the robots the run visited")
     ev.add_argument("--ship", action="store_true",
                     help="install the finished run's policy as the scene's evolved policy for the target "
