@@ -101,7 +101,9 @@ def write_tables(rows: list[dict]) -> None:
         lines.append("| (none yet) | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['max_steps']:,}{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {r['rounds']} | "
+                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['max_steps']:,}"
+                     f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
+                     f"{r['wall_s'] / 60:.1f} | {r['rounds']} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
     lines += ["", "Commands: each row's `command` in evolution.json. A row marked continued resumed the same cell's "
               "run capped under a smaller cap (its `continues`), so its steps and wall time include that run's."]
