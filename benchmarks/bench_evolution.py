@@ -45,12 +45,13 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
     return "-".join(parts)
 
 
-def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> str | None:
+def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> None:
     """A new run under a larger cap starts from the same cell's run capped under a smaller one, if any.
 
     ``uncapped_name`` is the cell's name under the default cap. The capped run's folder is copied,
     never changed, so its row stays as it was; the copy then resumes (``evolve`` goes on from a
-    capped checkpoint when the cap is larger). Returns the name of the run it continues.
+    capped checkpoint when the cap is larger). The copy's ``continued.json`` names the run it
+    continues, for this call and every later resume.
     """
     import re
     import shutil
@@ -58,7 +59,7 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> str | 
     from herd_robosuite.learning.serialization import read_tensors
 
     if run_dir.exists():
-        return None
+        return
     stem, seed = uncapped_name.rsplit("-seed", 1)
     sources = {DEFAULT_CAP: RUNS / uncapped_name}
     for folder in RUNS.glob(f"{stem}-cap*k-seed{seed}"):
@@ -70,8 +71,7 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> str | 
         if checkpoint.exists() and read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] == "capped":
             shutil.copytree(sources[cap], run_dir)
             write_json(run_dir / CONTINUED, {"continues": sources[cap].name, "cap": cap})
-            return sources[cap].name
-    return None
+            return
 
 
 def parse_cell(text: str) -> tuple[str, str, str | None]:
