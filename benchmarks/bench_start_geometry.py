@@ -1,0 +1,106 @@
+"""Where the evolving robot's fingers start against the object: the hand (alpha = 0) and the gripper (alpha = 1).
+
+    python benchmarks/bench_start_geometry.py [--scene 008_pudding_box_synthetic]
+
+A demonstration state is mapped onto every robot with the palm where the hand
+had it (``tasks/demo_states.py``), so the alpha = 1 gripper, and the stock robot
+that starts where it does, points where the hand's *fingers* pointed. This
+prints, for each target at alpha = 0 and alpha = 1, at the demonstration's first
+frame (where episodes start) and its last (the hand holding the object at the goal),
+``HerdDexYCB.reset_to_state(frame)``, world frame:
+
+- ``approach``: the unit vector from the palm to the mean of the fingertips that
+  the robot keeps (the thumb and the fingers its space does not make vanish);
+- ``jaw_axis``: the unit vector from the thumb's tip to the mean of the other
+  kept tips, the axis a closing grip squeezes along, and its angle to vertical;
+- ``object_extent_along_jaws``: the object's collision box measured along that
+  axis (m), what the grip would have to close across;
+- ``tips_z`` and ``object_top_z``: the kept tips' heights against the object's top;
+- ``goal_angle_deg``: the goal's orientation from the object's start orientation,
+  against the task's tolerance (``goal_angle_tol``).
+
+Kinematics and one reset only: no policy, no timing. Writes
+``benchmarks/results/start_geometry.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from herd_robosuite.evolution import make_env
+from herd_robosuite.models.space import TARGETS, load_space
+from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, quat_angle
+
+RESULTS = Path(__file__).resolve().parent / "results"
+PREFIX = "gripper0_right_"
+
+
+def kept_fingers(target: str) -> list[str]:
+    """The thumb first, then the fingers whose ``shape`` parameter does not make them vanish at alpha = 1."""
+    shapes = [p.spec for p in load_space(target).parameters if p.kind == "shape"]
+    kept = [s["finger"] for s in shapes if not s.get("vanish", False)]
+    return ["th"] + [f for f in kept if f != "th"]
+
+
+def object_box(model, data, body: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centre (world), rotation and half-sizes of the union of the object's collision geoms' boxes (its frame)."""
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    R_body = data.xmat[body].reshape(3, 3)
+    for g in range(model.ngeom):
+        if model.geom_bodyid[g] != body or model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
+            continue
+        centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+        R_geom = R_body.T @ data.geom_xmat[g].reshape(3, 3)
+        offset = R_body.T @ (data.geom_xpos[g] - data.xpos[body])
+        extent = np.abs(R_geom) @ half
+        lo, hi = np.minimum(lo, offset + R_geom @ centre - extent), np.maximum(hi, offset + R_geom @ centre + extent)
+    return data.xpos[body] + R_body @ ((lo + hi) / 2), R_body, (hi - lo) / 2
+
+
+def start_geometry(target: str, alpha: float, scene: str, frame: int = 0) -> dict:
+    env = make_env("HerdDexYCB", target, alpha, scene=scene)
+    try:
+        frame = frame % env.num_demo_frames
+        env.reset_to_state(frame)
+        model, data = env.sim.model._model, env.sim.data._data
+        tip = {f: data.xpos[model.body(f"{PREFIX}{f}distal").id].copy() for f in kept_fingers(target)}
+        palm = data.xpos[model.body(f"{PREFIX}palm").id]
+        others = np.mean([p for f, p in tip.items() if f != "th"], axis=0)
+        approach = np.mean(list(tip.values()), axis=0) - palm
+        jaws = others - tip["th"]
+        approach, jaws = approach / np.linalg.norm(approach), jaws / np.linalg.norm(jaws)
+        centre, R_obj, half = object_box(model, data, env.object_body_id)
+        object_quat = data.qpos[env._object_qpos][3:]
+        return {
+            "target": target, "alpha": alpha, "frame": frame,
+            "approach": np.round(approach, 3).tolist(),
+            "jaw_axis": np.round(jaws, 3).tolist(),
+            "jaw_axis_from_vertical_deg": round(float(np.degrees(np.arccos(abs(jaws[2])))), 1),
+            "object_extent_along_jaws": round(float(2 * np.abs(R_obj.T @ jaws) @ half), 4),
+            "object_extents_xyz": np.round(2 * np.abs(R_obj) @ half, 4).tolist(),
+            "tips_z": {f: round(float(p[2]), 4) for f, p in tip.items()},
+            "object_top_z": round(float(centre[2] + np.abs(R_obj[2]) @ half), 4),
+            "goal_angle_deg": round(float(np.degrees(quat_angle(object_quat, env.goal_quat))), 1),
+            "goal_angle_tol_deg": round(float(np.degrees(env.goal_angle_tol)), 1),
+        }
+    finally:
+        env.close()
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scene", default=DEFAULT_SCENE)
+    args = parser.parse_args(argv)
+    rows = [start_geometry(target, alpha, args.scene, frame) for target in TARGETS for alpha in (0.0, 1.0)
+            for frame in (0, -1)]
+    for row in rows:
+        print(json.dumps(row))
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "start_geometry.json").write_text(json.dumps({"scene": args.scene, "rows": rows}, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
