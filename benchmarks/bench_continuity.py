@@ -4,7 +4,9 @@
 
 - **palm**: ``HerdDexYCB.reset_to_state(frame)`` on the robot at alpha = 0, 0.05,
   ..., 1 (every parameter equal): the largest distance (mm) and angle (deg) of
-  the palm from where the alpha = 0 robot has it, for frames 0 and the middle one;
+  the palm from where the mapping puts it (the alpha = 0 robot's palm moved by
+  the fraction alpha of the grasp correspondence, ``tasks/demo_states.py``), for
+  frames 0 and the middle one;
 - **stock**: the stock ``Sawyer``/``Jaco`` (through ``StockRobotAdapter``) and
   the alpha = 1 robot from the same start (frame 0), then ``--steps`` steps of
   the same random actions (arm and grip, uniform in +-0.3): the largest
@@ -24,7 +26,9 @@ import numpy as np
 from herd_robosuite.evolution import make_env, set_alpha
 from herd_robosuite.learning.hand_task import HandTaskFactory
 from herd_robosuite.models.space import TARGETS
-from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, quat_angle
+from herd_robosuite.handscene import pose_matrix
+from herd_robosuite.tasks import demo_states
+from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, _quat_wxyz, quat_angle
 
 RESULTS = Path(__file__).resolve().parent / "results"
 ALPHAS = np.round(np.linspace(0.0, 1.0, 21), 3)
@@ -37,14 +41,15 @@ def palm_continuity(target: str, scene: str) -> dict:
         for frame in (0, env.num_demo_frames // 2):
             set_alpha(env, 0.0)
             env.reset_to_state(frame)
-            pos0, quat0 = (v.copy() for v in env._palm_pose())
+            hand_palm = pose_matrix(*env._palm_pose())
             dist, angle = [], []
             for alpha in ALPHAS:
                 set_alpha(env, float(alpha))
                 env.reset_to_state(frame)
                 pos, quat = env._palm_pose()
-                dist.append(1000.0 * float(np.linalg.norm(pos - pos0)))
-                angle.append(float(np.rad2deg(quat_angle(quat, quat0))))
+                want = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence, float(alpha))
+                dist.append(1000.0 * float(np.linalg.norm(pos - want[:3, 3])))
+                angle.append(float(np.rad2deg(quat_angle(quat, _quat_wxyz(want[:3, :3])))))
             out[f"frame_{frame}"] = {"max_mm": max(dist), "max_deg": max(angle), "alphas": ALPHAS.tolist()}
     finally:
         env.close()

@@ -2,15 +2,15 @@
 
     python benchmarks/bench_start_geometry.py [--scene 008_pudding_box_synthetic]
 
-A demonstration state is mapped onto every robot with the palm where the hand
-had it (``tasks/demo_states.py``), so the alpha = 1 gripper, and the stock robot
-that starts where it does, points where the hand's *fingers* pointed. This
-prints, for each target at alpha = 0 and alpha = 1, at the demonstration's first
+A demonstration state is mapped onto every robot from the palm where the hand
+had it, turned by the grasp correspondence (``tasks/demo_states.py``); without
+it the alpha = 1 gripper, and the stock robot that starts where it does, pointed
+where the hand's *fingers* pointed, its jaws one above the other. This prints, for each target at alpha = 0 and alpha = 1, at the demonstration's first
 frame (where episodes start) and its last (the hand holding the object at the goal),
 ``HerdDexYCB.reset_to_state(frame)``, world frame:
 
-- ``approach``: the unit vector from the palm to the mean of the fingertips that
-  the robot keeps (the thumb and the fingers its space does not make vanish);
+- ``approach``: the unit vector from the palm to the mean of the tips of the
+  fingers the robot keeps (the thumb and those its space does not make vanish);
 - ``jaw_axis``: the unit vector from the thumb's tip to the mean of the other
   kept tips, the axis a closing grip squeezes along, and its angle to vertical;
 - ``object_extent_along_jaws``: the object's collision box measured along that
@@ -31,18 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from herd_robosuite.evolution import make_env
-from herd_robosuite.models.space import TARGETS, load_space
+from herd_robosuite.models.space import TARGETS
+from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, quat_angle
 
 RESULTS = Path(__file__).resolve().parent / "results"
 PREFIX = "gripper0_right_"
-
-
-def kept_fingers(target: str) -> list[str]:
-    """The thumb first, then the fingers whose ``shape`` parameter does not make them vanish at alpha = 1."""
-    shapes = [p.spec for p in load_space(target).parameters if p.kind == "shape"]
-    kept = [s["finger"] for s in shapes if not s.get("vanish", False)]
-    return ["th"] + [f for f in kept if f != "th"]
 
 
 def object_box(model, data, body: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -66,7 +60,7 @@ def start_geometry(target: str, alpha: float, scene: str, frame: int = 0) -> dic
         frame = frame % env.num_demo_frames
         env.reset_to_state(frame)
         model, data = env.sim.model._model, env.sim.data._data
-        tip = {f: data.xpos[model.body(f"{PREFIX}{f}distal").id].copy() for f in kept_fingers(target)}
+        tip = {f: data.site_xpos[model.site(f"{PREFIX}S_{f}tip").id].copy() for f in demo_states.kept_fingers(target)}
         palm = data.xpos[model.body(f"{PREFIX}palm").id]
         others = np.mean([p for f, p in tip.items() if f != "th"], axis=0)
         approach = np.mean(list(tip.values()), axis=0) - palm

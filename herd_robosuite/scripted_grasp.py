@@ -122,3 +122,35 @@ def scripted_grasp(env, steps=None) -> dict:
     plan = grasp_plan(env.demo_state(0).hand_qpos)
     return run_plan(env, plan, steps=env.horizon if steps is None else steps)
 
+
+
+def gripper_pick(task, descend: float = 0.1, open_steps: int = 10, close_steps: int = 10, carry_steps: int = 80) -> dict:
+    """The gripper's grasp, scripted: from the first demonstration state, descend, close, carry to the goal.
+
+    ``task`` is a learning environment of the α = 1 robot or of a stock robot
+    (``HandTaskFactory(...)()``: the arm's delta pose controller first in the action,
+    the grip command last). The arm's site is servoed straight down by ``descend``
+    (m) with the grip open, then held while the grip closes, then moved by the
+    object's offset to the goal and held there. What the α = 1 start allows with
+    no learning at all: the jaws start across the object, above it.
+    Returns the episode's success and the object's distance to the goal (m).
+    """
+    env = (task.inner if hasattr(task, "inner") else task).env  # HerdDexYCB (under the stock adapter, if any)
+    task.reset_to_state(env.demo_state(0))
+    data = env.sim.data._data
+    site = env.sim.model._model.site(env.robots[0].part_controllers["right"].ref_name).id
+    scale = env.robots[0].part_controllers["right"].output_max[:3]  # metres per unit of delta action
+    start, object_start = data.site_xpos[site].copy(), data.qpos[env._object_qpos][:3].copy()
+    below = start - np.array([0.0, 0.0, descend])
+    info = {}
+    for target, grip, steps in ((below, -1.0, open_steps), (below, 1.0, close_steps),
+                                (below + env.goal_pos - object_start, 1.0, carry_steps)):
+        for _ in range(steps):
+            action = np.zeros(task.action_space.shape)
+            action[:3] = np.clip((target - data.site_xpos[site]) / scale, -1.0, 1.0)
+            action[-1] = grip
+            _, _, terminated, truncated, info = task.step(action)
+            if terminated or truncated:
+                break
+    distance = float(np.linalg.norm(data.qpos[env._object_qpos][:3] - env.goal_pos))
+    return {"success": bool(info.get("success", False)), "goal_distance_m": round(distance, 4)}

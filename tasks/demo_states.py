@@ -1,4 +1,4 @@
-"""Demonstration states on any robot: the palm where the hand had it, the fingers as far as the robot allows.
+"""Demonstration states on any robot: the palm where the hand had it, turned toward the gripper's grasp.
 
 A demonstration state (``DemoState``) is written for the α = 0 robot: the six
 elbow joints and the Adroit hand's 24 joints relative to the forearm mount,
@@ -9,18 +9,34 @@ pose of the palm and the fingers' joints. On the robot at another α:
    demonstration value wherever α's range allows it; a joint that α has
    narrowed or frozen stops at its limit);
 2. the palm's pose is the α = 0 palm's, computed with the α = 0 hand's own
-   kinematics from the unclipped joints;
+   kinematics from the unclipped joints, then moved by the fraction mean(α) of
+   the **grasp correspondence** (below);
 3. the arm's joints (inverse kinematics from the robot's start pose) put the
    arm's end effector where the palm's pose, the clipped joints and α's forearm
    require: the arm takes up whatever the elbow, the wrist and the shorter
    forearm no longer can;
 4. the confinement is then anchored at that end-effector pose (the robot's reset does it).
 
-At α = 0 step 1 changes nothing and step 3 returns the arm's start pose; on a
-stock robot (robosuite's ``Sawyer`` + ``RethinkGripper``, ``Jaco`` +
+**The grasp correspondence** (:func:`grasp_correspondence`). The gripper's fingers
+grow out of the hand's thumb and fingers, so with the palm alone held, the gripper
+would point where the hand's fingers point, its jaws across the palm. A hand that
+wraps an object from above (the palm down, fingers curled over its near face, the
+thumb under the palm on its far face) would leave the gripper pointing sideways
+with its jaws one above the other, which can grasp nothing that stands on a table
+(``benchmarks/bench_start_geometry.py`` measured it: jaws 2.4 degrees from vertical
+against a box 9.3 cm tall along them). The correspondence is the rigid motion, in
+the palm's frame, that puts the gripper's grasp frame (its jaw axis and approach)
+onto the hand's grasp axes (:data:`HAND_GRASP_AXES`: squeezing along the fingers'
+direction, approaching out of the palm) over the object at the first frame, as high
+above it as the hand's tips are. A robot at α takes the fraction mean(α) of it (the
+rotation's angle and the translation scaled), so α = 0 is exactly the demonstration
+and α = 1 starts above the object with its jaws across it.
+
+At α = 0 steps 1 and 2 change nothing and step 3 returns the arm's start pose;
+on a stock robot (robosuite's ``Sawyer`` + ``RethinkGripper``, ``Jaco`` +
 ``JacoThreeFingerGripper``) the palm is where the α = 1 robot's palm is
-relative to the end effector, so a stock arm starts exactly where the α = 1
-robot does.
+relative to the end effector and the whole correspondence applies, so a stock
+arm starts exactly where the α = 1 robot does.
 """
 from __future__ import annotations
 
@@ -28,6 +44,7 @@ import functools
 
 import mujoco
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.models.grippers import hand_xml_file
@@ -35,6 +52,8 @@ from herd_robosuite.models.robots import solve_arm_qpos
 from herd_robosuite.models.space import load_space
 
 MOUNT, PALM = "mount", "palm"  # the hand's root body (on the arm's end effector) and its palm body
+FINGERS = ("th", "ff", "mf", "rf", "lf")
+KNUCKLE_BODY = {"th": "thbase", "ff": "ffknuckle", "mf": "mfknuckle", "rf": "rfknuckle", "lf": "lfknuckle"}
 
 
 @functools.lru_cache(maxsize=None)
@@ -71,6 +90,97 @@ def _forearm_axis(target: str) -> tuple:
 def forearm_axis(target: str) -> np.ndarray:
     """Unit vector, mount frame, from the forearm mount to the palm of the α = 0 hand at zero joints."""
     return np.array(_forearm_axis(target))
+
+
+def kept_fingers(target: str) -> list[str]:
+    """The thumb first, then the fingers ``target``'s space keeps at alpha = 1 (its ``shape`` without ``vanish``)."""
+    shapes = [p.spec for p in load_space(target).parameters if p.kind == "shape"]
+    return ["th"] + [s["finger"] for s in shapes if not s.get("vanish", False) and s["finger"] != "th"]
+
+
+def _in_palm(model, data, points) -> np.ndarray:
+    """World points of ``data``'s kinematics in its palm's frame."""
+    palm = model.body(PALM).id
+    R, p = data.xmat[palm].reshape(3, 3), data.xpos[palm]
+    return (np.asarray(points) - p) @ R
+
+
+def tips_in_palm(target: str, end: int, hand_qpos) -> np.ndarray:
+    """The tips (5 x 3, thumb first, MANO order) of ``target``'s α = ``end`` hand at ``hand_qpos``, palm frame."""
+    model, data, adr = hand_alone(target, end)
+    data.qpos[adr] = hand_qpos
+    mujoco.mj_kinematics(model, data)
+    return _in_palm(model, data, [data.site_xpos[model.site(f"S_{f}tip").id] for f in FINGERS])
+
+
+def gripper_grasp_frame(target: str) -> np.ndarray:
+    """The α = 1 gripper's grasp frame (4x4) in its palm's frame, its joints at zero.
+
+    Origin: halfway between the thumb's tip and the mean of the other kept fingers' tips;
+    y, the jaw axis, from the thumb's tip to that mean; z, the approach, from the
+    knuckles' mean to the origin, made normal to y.
+    """
+    model, data, adr = hand_alone(target, 1)
+    data.qpos[adr] = 0.0
+    mujoco.mj_kinematics(model, data)
+    fingers = kept_fingers(target)
+    tips = _in_palm(model, data, [data.site_xpos[model.site(f"S_{f}tip").id] for f in fingers])
+    knuckles = _in_palm(model, data, [data.xpos[model.body(KNUCKLE_BODY[f]).id] for f in fingers]).mean(axis=0)
+    others = tips[1:].mean(axis=0)
+    origin = (tips[0] + others) / 2
+    jaw = (others - tips[0]) / np.linalg.norm(others - tips[0])
+    approach = origin - knuckles
+    approach -= (approach @ jaw) * jaw
+    approach /= np.linalg.norm(approach)
+    frame = np.eye(4)
+    frame[:3, :3] = np.column_stack([np.cross(jaw, approach), jaw, approach])
+    frame[:3, 3] = origin
+    return frame
+
+
+def gripper_reach(target: str) -> float:
+    """How far the α = 1 gripper's collision geoms reach past its grasp frame's origin along the approach (m)."""
+    model, data, adr = hand_alone(target, 1)
+    data.qpos[adr] = 0.0
+    mujoco.mj_kinematics(model, data)
+    frame = gripper_grasp_frame(target)
+    palm = model.body(PALM).id
+    R_palm, p_palm = data.xmat[palm].reshape(3, 3), data.xpos[palm]
+    approach, origin = R_palm @ frame[:3, 2], p_palm + R_palm @ frame[:3, 3]
+    reach = 0.0
+    for g in np.flatnonzero((model.geom_contype != 0) | (model.geom_conaffinity != 0)):
+        R_geom = data.geom_xmat[g].reshape(3, 3)
+        centre = data.geom_xpos[g] + R_geom @ model.geom_aabb[g, :3]
+        reach = max(reach, (centre - origin) @ approach + np.abs(R_geom.T @ approach) @ model.geom_aabb[g, 3:])
+    return float(reach)
+
+
+# The human hand's grasp axes in its palm's frame: a hand that wraps an object squeezes it
+# between the curled fingers and the thumb and heel of the palm, along the fingers'
+# direction (y: the palm's z), and holds it in front of the palm (z, the approach: the palm's -y).
+HAND_GRASP_AXES = np.column_stack([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def grasp_correspondence(target: str, object_in_palm, standoff: float) -> np.ndarray:
+    """Where the α = 1 palm goes, in the α = 0 palm's frame, to take the hand's grasp with the gripper.
+
+    The gripper's grasp frame is put on :data:`HAND_GRASP_AXES`, its origin ``standoff``
+    back along the approach from ``object_in_palm`` (the object's centre in the palm frame
+    of the demonstration's first frame): above the object, jaws across it, open.
+    """
+    hand = np.eye(4)
+    hand[:3, :3] = HAND_GRASP_AXES
+    hand[:3, 3] = np.asarray(object_in_palm, dtype=float) - standoff * HAND_GRASP_AXES[:, 2]
+    return hand @ np.linalg.inv(gripper_grasp_frame(target))
+
+
+def correspondence_at(full: np.ndarray, progress: float) -> np.ndarray:
+    """The fraction ``progress`` in [0, 1] of the rigid motion ``full``: its rotation's angle and its translation scaled."""
+    progress = float(np.clip(progress, 0.0, 1.0))
+    out = np.eye(4)
+    out[:3, :3] = Rotation.from_rotvec(progress * Rotation.from_matrix(full[:3, :3]).as_rotvec()).as_matrix()
+    out[:3, 3] = progress * full[:3, 3]
+    return out
 
 
 def clip_to_ranges(model, joint_ids, hand_qpos) -> np.ndarray:

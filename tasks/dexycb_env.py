@@ -59,13 +59,16 @@ synchronised joints of the evolving gripper) are robosuite's
 of the scene's state trajectory in the world frame, ``reset_to_state(state)``
 resets the episode with the object there and the robot mapped onto the state
 (``map_state``, ``herd_robosuite.tasks.demo_states``): the palm where the
-alpha = 0 hand has it, the hand's joints clipped into the robot's ranges, the
-arm's joints (inverse kinematics) taking up the rest, the confinement anchored
-there. It works on herd robots at any alpha and on the stock ``Sawyer``/``Jaco``,
+alpha = 0 hand has it, turned by the fraction mean(alpha) of the grasp
+correspondence (at alpha = 1 the gripper above the object, its jaws across it),
+the hand's joints clipped into the robot's ranges, the arm's joints (inverse
+kinematics) taking up the rest, the confinement anchored there. It works on herd robots at any alpha and on the stock ``Sawyer``/``Jaco``,
 which start where their target's alpha = 1 robot starts. ``demo_action(t)`` is
 the action whose hand servo targets are that frame's joints.
 """
 from __future__ import annotations
+
+import functools
 
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -490,13 +493,55 @@ class HerdDexYCB(ManipulationEnv):
             raise ValueError(f"{what} needs a herd robot or a stock robot of a herd target ({sorted(STOCK_TARGETS)}); "
                              f"got {type(self.robots[0].robot_model).__name__}")
 
+    @functools.cached_property
+    def grasp_correspondence(self) -> np.ndarray:
+        """The α = 1 palm in the α = 0 palm's frame: the gripper above the object, as the hand is at the first frame.
+
+        The gripper's grasp frame takes the hand's grasp axes (``demo_states.HAND_GRASP_AXES``),
+        over the object's centre, as high above the object as the hand's lowest tip is at the
+        first frame, plus the gripper's own reach past its grasp origin: it starts clear of the
+        object with its jaws across it, where closing after a descent grasps it.
+        """
+        first = np.asarray(self.states.hand_qpos[0], dtype=float)
+        palm = self.mount0_to_world @ demo_states.palm_in_mount(self.target, first, end=0)
+        approach = palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, 2]
+        centre = np.asarray(self.object_start_pos, dtype=float)
+        tips = demo_states.tips_in_palm(self.target, 0, first) @ palm[:3, :3].T + palm[:3, 3]
+        top = self._object_reach(-approach)  # the object's top, seen from the gripper
+        clearance = max(float(np.min((centre - tips) @ approach)) - top, 0.0)
+        standoff = top + clearance + demo_states.gripper_reach(self.target)
+        object_in_palm = np.linalg.solve(palm, np.append(centre, 1.0))[:3]
+        return demo_states.grasp_correspondence(self.target, object_in_palm, standoff)
+
+    def _object_reach(self, direction) -> float:
+        """How far the object's collision geoms reach from its centre along ``direction`` (world), at its start pose."""
+        model = self.sim.model._model
+        R_object = pose_matrix(np.zeros(3), self.object_start_quat)[:3, :3]
+        reach = 0.0
+        for g in np.flatnonzero(model.geom_bodyid == self.object_body_id):
+            if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
+                continue
+            R = R_object @ pose_matrix(np.zeros(3), model.geom_quat[g])[:3, :3]
+            centre = R_object @ model.geom_pos[g] + R @ model.geom_aabb[g, :3]
+            reach = max(reach, float(centre @ direction + np.abs(R.T @ direction) @ model.geom_aabb[g, 3:]))
+        return reach
+
+    @property
+    def grasp_progress(self) -> float:
+        """How far the palm has turned from the hand's grip to the gripper's: the mean of alpha (1 on a stock robot)."""
+        if not self.is_herd_robot:
+            return 1.0
+        alpha = getattr(self, "herd_alpha", None)  # set_alpha's; a robot built outside make_env has its build's
+        return float(np.mean(self.robots[0].robot_model.alpha if alpha is None else alpha))
+
     def map_state(self, state: DemoState | int) -> tuple[np.ndarray, np.ndarray | None]:
         """The arm's joints and the hand's 30 joints that put this robot in ``state`` (``tasks.demo_states``).
 
-        The palm takes the pose the state gives the alpha = 0 hand, the hand's joints are
-        the state's clipped into this robot's ranges, and the arm (inverse kinematics from
-        its start pose) takes up the rest. On a stock robot the hand joints are None and
-        the palm is the alpha = 1 robot's.
+        The palm takes the pose the state gives the alpha = 0 hand, moved by the fraction
+        :attr:`grasp_progress` of :attr:`grasp_correspondence`; the hand's joints are the
+        state's clipped into this robot's ranges, and the arm (inverse kinematics from its
+        start pose) takes up the rest. On a stock robot the hand joints are None and the
+        palm is the alpha = 1 robot's.
         """
         self._require_target("map_state")
         if not isinstance(state, DemoState):
@@ -504,7 +549,8 @@ class HerdDexYCB(ManipulationEnv):
         hand = np.asarray(state.hand_qpos, dtype=float)
         if hand.shape != (len(QPOS_NAMES),):
             raise ValueError(f"hand_qpos must have {len(QPOS_NAMES)} values ({QPOS_NAMES}), got shape {hand.shape}")
-        palm_to_world = self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
+        palm_to_world = (self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
+                         @ demo_states.correspondence_at(self.grasp_correspondence, self.grasp_progress))
         robot = self.robots[0]
         if self.is_herd_robot:
             model = self.sim.model._model

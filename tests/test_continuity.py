@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 import torch
+from scipy.spatial.transform import Rotation
 from robosuite.models.robots import Jaco, Sawyer
 
 from herd_robosuite.evolution import make_env, set_alpha
@@ -12,6 +13,8 @@ from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.policies import GaussianMLPPolicy
 from herd_robosuite.models.robots import _arm_kinematics, arm_start_qpos, forearm_length
 from herd_robosuite.models.space import load_space
+from herd_robosuite.handscene import pose_matrix
+from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import quat_angle
 
 SCENE = "008_pudding_box_synthetic"
@@ -31,20 +34,22 @@ def _palm(env):
 
 
 @pytest.mark.parametrize("frame", [0, 40])
-def test_a_demonstration_state_keeps_the_palm_pose_and_the_ranges_on_every_robot(task_env, frame):
-    """From the hand (alpha 0) to the gripper (alpha 1): the palm within 1 mm and 1 degree, every joint in range."""
+def test_a_demonstration_state_puts_the_palm_on_the_grasp_path_and_the_joints_in_range_on_every_robot(task_env, frame):
+    """From the hand (alpha 0) to the gripper (alpha 1): the palm where the grasp correspondence's
+    fraction mean(alpha) puts the hand's palm, within 1 mm and 1 degree; every joint in range."""
     env = task_env
     set_alpha(env, 0.0)
     env.reset_to_state(frame)
-    palm_pos, palm_quat = _palm(env)
+    hand_palm = pose_matrix(*_palm(env))
     demo = env.demo_state(frame).hand_qpos
     model, data = env.sim.model._model, env.sim.data._data
     for alpha in ALPHAS:
         set_alpha(env, alpha)
         env.reset_to_state(frame)
         pos, quat = _palm(env)
-        assert np.linalg.norm(pos - palm_pos) < 1e-3, alpha
-        assert np.rad2deg(quat_angle(quat, palm_quat)) < 1.0, alpha
+        expected = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence, alpha)
+        assert np.linalg.norm(pos - expected[:3, 3]) < 1e-3, alpha
+        assert np.rad2deg(quat_angle(quat, Rotation.from_matrix(expected[:3, :3]).as_quat(scalar_first=True))) < 1.0, alpha
         lo, hi = model.jnt_range[env._hand_joints].T
         hand = data.qpos[env._hand_qpos]
         assert np.all(hand >= lo - 1e-12) and np.all(hand <= hi + 1e-12), alpha

@@ -1,0 +1,78 @@
+"""The gripper's start: above the object, jaws across it, so that closing after a descent grasps it."""
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from herd_robosuite.evolution import make_env, set_alpha
+from herd_robosuite.learning.hand_task import HandTaskFactory
+from herd_robosuite.scripted_grasp import gripper_pick
+from herd_robosuite.tasks import demo_states
+
+SCENE = "008_pudding_box_synthetic"
+PREFIX = "gripper0_right_"
+
+
+def test_a_correspondence_fraction_is_a_rigid_motion_from_identity_to_the_whole():
+    rng = np.random.default_rng(0)
+    full = np.eye(4)
+    axis = rng.normal(size=3)
+    full[:3, :3] = Rotation.from_rotvec(1.2 * axis / np.linalg.norm(axis)).as_matrix()
+    full[:3, 3] = rng.normal(size=3)
+    np.testing.assert_allclose(demo_states.correspondence_at(full, 0.0), np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(demo_states.correspondence_at(full, 1.0), full, atol=1e-12)
+    half = demo_states.correspondence_at(full, 0.5)
+    np.testing.assert_allclose(half[:3, :3] @ half[:3, :3], full[:3, :3], atol=1e-12)  # half the turn, twice
+    np.testing.assert_allclose(half[:3, 3], full[:3, 3] / 2, atol=1e-12)
+
+
+def _contacts(model, data):
+    """(body 1, body 2, geom 1's name, geom 2's name) of every contact."""
+    return [(model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2], model.geom(c.geom1).name, model.geom(c.geom2).name)
+            for c in data.contact[:data.ncon]]
+
+
+@pytest.mark.parametrize("target", ["sawyer", pytest.param("jaco", marks=pytest.mark.xfail(strict=True, reason=(
+    "the Jaco's fingers start half closed (its synchronised joints' init, 0.5 rad, robosuite's), so its jaws "
+    "are 3 cm apart and turned 16-20 degrees off the object's thin side; not yet a start that grasps")))])
+def test_at_alpha_1_the_gripper_starts_above_the_object_with_its_jaws_across_it(target):
+    env = make_env("HerdDexYCB", target, 1.0, scene=SCENE)
+    try:
+        env.reset_to_state(0)
+        model, data = env.sim.model._model, env.sim.data._data
+        tips = [data.site_xpos[model.site(f"{PREFIX}S_{f}tip").id] for f in demo_states.kept_fingers(target)]
+        jaw = np.mean(tips[1:], axis=0) - tips[0]
+        jaw /= np.linalg.norm(jaw)
+        assert abs(jaw[2]) < np.sin(np.deg2rad(10))  # the jaws close horizontally
+        # across the object's thin side (3.7 cm), not its length (11 cm) or height (9 cm)
+        assert env._object_reach(jaw) + env._object_reach(-jaw) < 0.05
+        object_top = env.object_start_pos[2] + env._object_reach(np.array([0.0, 0.0, 1.0]))
+        assert min(tip[2] for tip in tips) > object_top  # above it
+        assert not [pair for pair in _contacts(model, data)
+                    if env.object_body_id in pair[:2] and any(name.startswith(PREFIX) for name in pair[2:])]
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("target", ["sawyer", "jaco"])
+def test_on_the_way_the_robot_starts_clear_of_the_object_and_the_table(target):
+    env = make_env("HerdDexYCB", target, 0.0, scene=SCENE)
+    try:
+        model, data = env.sim.model._model, env.sim.data._data
+        table = {model.geom_bodyid[g] for g in range(model.ngeom) if model.geom(g).name.startswith("table")}
+        for alpha in (0.0, 0.3, 0.6, 0.9, 1.0):
+            set_alpha(env, alpha)
+            env.reset_to_state(0)
+            assert not [pair for pair in _contacts(model, data) if ({env.object_body_id} | table) & set(pair[:2])
+                        and any(name.startswith(PREFIX) for name in pair[2:])], alpha
+    finally:
+        env.close()
+
+
+@pytest.mark.parametrize("robot", ["herd", "Sawyer"])
+def test_the_sawyer_gripper_picks_the_object_from_its_start_with_a_scripted_grasp(robot):
+    """Descend, close, carry: the alpha = 1 robot and the stock Sawyer reach the goal with no learning."""
+    factory = (HandTaskFactory(scene=SCENE, robot="herd", target="sawyer", alpha=1.0) if robot == "herd"
+               else HandTaskFactory(scene=SCENE, robot="Sawyer", target="sawyer", interface="herd"))
+    out = gripper_pick(factory(), descend=0.1)
+    assert out["success"], out
+    assert out["goal_distance_m"] < 0.02, out
