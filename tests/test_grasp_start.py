@@ -4,6 +4,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from herd_robosuite.evolution import make_env, set_alpha
+from herd_robosuite.handscene import pose_matrix
 from herd_robosuite.learning.hand_task import HandTaskFactory
 from herd_robosuite.scripted_grasp import gripper_pick
 from herd_robosuite.tasks import demo_states
@@ -64,6 +65,27 @@ def test_on_the_way_the_robot_starts_clear_of_the_object_and_the_table(target):
             env.reset_to_state(0)
             assert not [pair for pair in _contacts(model, data) if ({env.object_body_id} | table) & set(pair[:2])
                         and any(name.startswith(PREFIX) for name in pair[2:])], alpha
+    finally:
+        env.close()
+
+
+def test_the_turn_is_the_fraction_mean_alpha_on_any_robot():
+    """Parameters moved unevenly, as the path search moves them: the palm turned by the fraction mean(alpha)."""
+    env = make_env("HerdDexYCB", "sawyer", 0.0, scene=SCENE)
+    try:
+        env.reset_to_state(0)
+        hand_palm = pose_matrix(*env._palm_pose())
+        rng = np.random.default_rng(0)
+        for _ in range(3):
+            alpha = rng.uniform(0.0, 0.4, size=len(env.herd_alpha))
+            set_alpha(env, alpha)
+            env.reset_to_state(0)
+            want = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence, float(np.mean(alpha)))
+            pos, quat = env._palm_pose()
+            assert np.linalg.norm(pos - want[:3, 3]) < 1e-3
+            turn = Rotation.from_matrix(want[:3, :3]).inv() * Rotation.from_quat(np.roll(quat, -1))
+            assert np.rad2deg(turn.magnitude()) < 1.0
+        assert np.rad2deg(Rotation.from_matrix(env.grasp_correspondence[:3, :3]).magnitude()) > 45  # a turn to see
     finally:
         env.close()
 
