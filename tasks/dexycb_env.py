@@ -62,14 +62,14 @@ resets the episode with the object there and the robot mapped onto the state
 alpha = 0 hand has it, turned by the fraction mean(alpha) of the grasp
 correspondence (at alpha = 1 the gripper above the object, its jaws across it),
 the hand's joints clipped into the robot's ranges, the arm's joints (inverse
-kinematics) taking up the rest, the confinement anchored there. It works on herd robots at any alpha and on the stock ``Sawyer``/``Jaco``,
-which start where their target's alpha = 1 robot starts. ``demo_action(t)`` is
+kinematics) taking up the rest, the confinement anchored there. It works on
+herd robots at any alpha and on the stock ``Sawyer``/``Jaco``, which start
+where their target's alpha = 1 robot starts. ``demo_action(t)`` is
 the action whose hand servo targets are that frame's joints.
 """
 from __future__ import annotations
 
 import functools
-
 from collections import OrderedDict
 from dataclasses import dataclass
 
