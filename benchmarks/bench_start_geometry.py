@@ -5,16 +5,17 @@
 A demonstration state is mapped onto every robot from the palm where the hand
 had it, turned by the grasp correspondence (``tasks/demo_states.py``); without
 it the alpha = 1 gripper, and the stock robot that starts where it does, pointed
-where the hand's *fingers* pointed, its jaws one above the other. This prints, for each target at alpha = 0 and alpha = 1, at the demonstration's first
-frame (where episodes start) and its last (the hand holding the object at the goal),
+where the hand's *fingers* pointed, its jaws one above the other. This prints,
+for each target at alpha = 0 and alpha = 1, at the demonstration's first frame
+(where episodes start) and its last (the hand holding the object at the goal),
 ``HerdDexYCB.reset_to_state(frame)``, world frame:
 
 - ``approach``: the unit vector from the palm to the mean of the tips of the
   fingers the robot keeps (the thumb and those its space does not make vanish);
 - ``jaw_axis``: the unit vector from the thumb's tip to the mean of the other
   kept tips, the axis a closing grip squeezes along, and its angle to vertical;
-- ``object_extent_along_jaws``: the object's collision box measured along that
-  axis (m), what the grip would have to close across;
+- ``object_extent_along_jaws``: the object's collision geoms' width along that
+  axis (m, ``HerdDexYCB.object_reach``), what the grip would have to close across;
 - ``tips_z`` and ``object_top_z``: the kept tips' heights against the object's top;
 - ``goal_angle_deg``: the goal's orientation from the object's start orientation,
   against the task's tolerance (``goal_angle_tol``).
@@ -39,21 +40,6 @@ RESULTS = Path(__file__).resolve().parent / "results"
 PREFIX = "gripper0_right_"
 
 
-def object_box(model, data, body: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Centre (world), rotation and half-sizes of the union of the object's collision geoms' boxes (its frame)."""
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
-    R_body = data.xmat[body].reshape(3, 3)
-    for g in range(model.ngeom):
-        if model.geom_bodyid[g] != body or model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
-            continue
-        centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
-        R_geom = R_body.T @ data.geom_xmat[g].reshape(3, 3)
-        offset = R_body.T @ (data.geom_xpos[g] - data.xpos[body])
-        extent = np.abs(R_geom) @ half
-        lo, hi = np.minimum(lo, offset + R_geom @ centre - extent), np.maximum(hi, offset + R_geom @ centre + extent)
-    return data.xpos[body] + R_body @ ((lo + hi) / 2), R_body, (hi - lo) / 2
-
-
 def start_geometry(target: str, alpha: float, scene: str, frame: int = 0) -> dict:
     env = make_env("HerdDexYCB", target, alpha, scene=scene)
     try:
@@ -66,17 +52,20 @@ def start_geometry(target: str, alpha: float, scene: str, frame: int = 0) -> dic
         approach = np.mean(list(tip.values()), axis=0) - palm
         jaws = others - tip["th"]
         approach, jaws = approach / np.linalg.norm(approach), jaws / np.linalg.norm(jaws)
-        centre, R_obj, half = object_box(model, data, env.object_body_id)
-        object_quat = data.qpos[env._object_qpos][3:]
+        object_pos, object_quat = data.qpos[env._object_qpos][:3], data.qpos[env._object_qpos][3:]
+
+        def extent(axis):  # the object's width along ``axis``, as it lies
+            return env.object_reach(axis, object_quat) + env.object_reach(-axis, object_quat)
+
         return {
             "target": target, "alpha": alpha, "frame": frame,
             "approach": np.round(approach, 3).tolist(),
             "jaw_axis": np.round(jaws, 3).tolist(),
             "jaw_axis_from_vertical_deg": round(float(np.degrees(np.arccos(abs(jaws[2])))), 1),
-            "object_extent_along_jaws": round(float(2 * np.abs(R_obj.T @ jaws) @ half), 4),
-            "object_extents_xyz": np.round(2 * np.abs(R_obj) @ half, 4).tolist(),
+            "object_extent_along_jaws": round(extent(jaws), 4),
+            "object_extents_xyz": [round(extent(axis), 4) for axis in np.eye(3)],
             "tips_z": {f: round(float(p[2]), 4) for f, p in tip.items()},
-            "object_top_z": round(float(centre[2] + np.abs(R_obj[2]) @ half), 4),
+            "object_top_z": round(float(object_pos[2] + env.object_reach(np.array([0.0, 0.0, 1.0]), object_quat)), 4),
             "goal_angle_deg": round(float(np.degrees(quat_angle(object_quat, env.goal_quat))), 1),
             "goal_angle_tol_deg": round(float(np.degrees(env.goal_angle_tol)), 1),
         }

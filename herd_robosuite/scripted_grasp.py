@@ -123,7 +123,6 @@ def scripted_grasp(env, steps=None) -> dict:
     return run_plan(env, plan, steps=env.horizon if steps is None else steps)
 
 
-
 def gripper_pick(task, descend: float = 0.1, open_steps: int = 10, close_steps: int = 10, carry_steps: int = 80) -> dict:
     """The gripper's grasp, scripted: from the first demonstration state, descend, close, carry to the goal.
 
@@ -135,7 +134,7 @@ def gripper_pick(task, descend: float = 0.1, open_steps: int = 10, close_steps: 
     no learning at all: the jaws start across the object, above it.
     Returns the episode's success and the object's distance to the goal (m).
     """
-    env = (task.inner if hasattr(task, "inner") else task).env  # HerdDexYCB (under the stock adapter, if any)
+    env = task.env  # HerdDexYCB (the stock adapter keeps it as env too)
     task.reset_to_state(env.demo_state(0))
     data = env.sim.data._data
     site = env.sim.model._model.site(env.robots[0].part_controllers["right"].ref_name).id

@@ -120,11 +120,9 @@ def gripper_grasp_frame(target: str) -> np.ndarray:
     y, the jaw axis, from the thumb's tip to that mean; z, the approach, from the
     knuckles' mean to the origin, made normal to y.
     """
-    model, data, adr = hand_alone(target, 1)
-    data.qpos[adr] = 0.0
-    mujoco.mj_kinematics(model, data)
     fingers = kept_fingers(target)
-    tips = _in_palm(model, data, [data.site_xpos[model.site(f"S_{f}tip").id] for f in fingers])
+    tips = tips_in_palm(target, 1, np.zeros(len(QPOS_NAMES)))[[FINGERS.index(f) for f in fingers]]
+    model, data, _ = hand_alone(target, 1)  # its kinematics are those of the tips just computed
     knuckles = _in_palm(model, data, [data.xpos[model.body(KNUCKLE_BODY[f]).id] for f in fingers]).mean(axis=0)
     others = tips[1:].mean(axis=0)
     origin = (tips[0] + others) / 2

@@ -507,16 +507,20 @@ class HerdDexYCB(ManipulationEnv):
         approach = palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, 2]
         centre = np.asarray(self.object_start_pos, dtype=float)
         tips = demo_states.tips_in_palm(self.target, 0, first) @ palm[:3, :3].T + palm[:3, 3]
-        top = self._object_reach(-approach)  # the object's top, seen from the gripper
+        top = self.object_reach(-approach)  # the object's top, seen from the gripper
         clearance = max(float(np.min((centre - tips) @ approach)) - top, 0.0)
         standoff = top + clearance + demo_states.gripper_reach(self.target)
         object_in_palm = np.linalg.solve(palm, np.append(centre, 1.0))[:3]
         return demo_states.grasp_correspondence(self.target, object_in_palm, standoff)
 
-    def _object_reach(self, direction) -> float:
-        """How far the object's collision geoms reach from its centre along ``direction`` (world), at its start pose."""
+    def object_reach(self, direction, quat_wxyz=None) -> float:
+        """How far the object's collision geoms reach from its origin along ``direction`` (world).
+
+        With the object at orientation ``quat_wxyz`` (default: its start's).
+        """
         model = self.sim.model._model
-        R_object = pose_matrix(np.zeros(3), self.object_start_quat)[:3, :3]
+        quat = self.object_start_quat if quat_wxyz is None else quat_wxyz
+        R_object = pose_matrix(np.zeros(3), quat)[:3, :3]
         reach = 0.0
         for g in np.flatnonzero(model.geom_bodyid == self.object_body_id):
             if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:

@@ -116,8 +116,8 @@ def test_evaluate_without_a_policy_needs_a_shipped_expert(monkeypatch, tmp_path)
         evaluate(SCENE)
 
 
-# The second scene's Jaco expert is being retrained for the fixed Jaco world (README, "Expert").
-SHIPPED = [(SCENE, "sawyer"), (SCENE, "jaco"), ("009_gelatin_box_synthetic", "sawyer"), ("009_gelatin_box_synthetic", "jaco")]
+SHIPPED = [(SCENE, "sawyer"), (SCENE, "jaco"), ("009_gelatin_box_synthetic", "sawyer"),
+           ("009_gelatin_box_synthetic", "jaco")]
 
 
 @pytest.mark.parametrize("scene, target", SHIPPED)

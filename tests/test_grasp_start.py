@@ -45,8 +45,8 @@ def test_at_alpha_1_the_gripper_starts_above_the_object_with_its_jaws_across_it(
         jaw /= np.linalg.norm(jaw)
         assert abs(jaw[2]) < np.sin(np.deg2rad(10))  # the jaws close horizontally
         # across the object's thin side (3.7 cm), not its length (11 cm) or height (9 cm)
-        assert env._object_reach(jaw) + env._object_reach(-jaw) < 0.05
-        object_top = env.object_start_pos[2] + env._object_reach(np.array([0.0, 0.0, 1.0]))
+        assert env.object_reach(jaw) + env.object_reach(-jaw) < 0.05
+        object_top = env.object_start_pos[2] + env.object_reach(np.array([0.0, 0.0, 1.0]))
         assert min(tip[2] for tip in tips) > object_top  # above it
         assert not [pair for pair in _contacts(model, data)
                     if env.object_body_id in pair[:2] and any(name.startswith(PREFIX) for name in pair[2:])]
