@@ -3,7 +3,9 @@
     .venv/bin/python scripts/neutralise_experts.py [--episodes 50] [--target sawyer]
 
 Experts trained before ``TrainConfig.hold_idle`` existed carry drifted weights for
-the arm's and the grip's actions and for readings that never change on the hand.
+the arm's and the grip's actions and for readings that never change on the hand;
+an idle action's neutral value can also change with its robot (the Jaco grip's, when
+its command took robosuite's sign: +1 closes).
 Each is neutralised, re-evaluated on the hand (deterministic, from frame 0) and
 re-shipped; an expert that is already neutral is left as it is.
 """

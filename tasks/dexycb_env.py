@@ -82,7 +82,9 @@ from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.observables import Observable, sensor
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
+from herd_robosuite.models.morph import sync_specs
 from herd_robosuite.models.robots import arm_start_qpos, forearm_length, mount_home_pose
+from herd_robosuite.models.space import load_space
 from herd_robosuite.state_trajectory import StateTrajectory
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
@@ -345,6 +347,11 @@ class HerdDexYCB(ManipulationEnv):
             hand1, _, _ = demo_states.hand_alone(self.target, 1)
             frozen = demo_states.clip_to_ranges(hand1, [hand1.joint(n).id for n in QPOS_NAMES], np.zeros(len(QPOS_NAMES)))
             self._palm = ("eef", self._eef_body_id, demo_states.palm_in_mount(self.target, frozen, end=1))
+            # ... and its fingers start as the alpha = 1 robot's (Jaco: open, where robosuite's are half closed).
+            gripper = robot.gripper["right"]
+            start = {HAND_PREFIX + s["stock_joint"]: s["init"] for s in sync_specs(load_space(self.target)).values()}
+            self._stock_grip_qpos = np.array([model.joint(j).qposadr[0] for j in gripper.joints])
+            self._stock_grip_start = np.array([start[j] for j in gripper.joints])
         else:
             site = self.robots[0].gripper["right"].important_sites["grip_site"]
             self._palm = ("site", self.sim.model.site_name2id(site))
@@ -442,6 +449,8 @@ class HerdDexYCB(ManipulationEnv):
         qpos = self.sim.data._data.qpos
         qpos[self._object_qpos] = np.concatenate([self.object_start_pos, self.object_start_quat])
         self.sim.data._data.qvel[self._object_qvel] = 0.0
+        if self.target is not None and not self.is_herd_robot:
+            qpos[self._stock_grip_qpos] = self._stock_grip_start
 
     def object_at_goal(self) -> bool:
         """The per-step goal test: position within ``goal_pos_tol`` and angle within ``goal_angle_tol``."""

@@ -5,6 +5,9 @@
 # coupled distal joint, as in robosuite's jaco_three_finger_gripper.xml) opens up
 # with the same progress as that finger's last independent joint closes
 # (`grows` of th/ff/rf_joint_0_range).
+# The servos start open (`init` = `frozen` = 1.1 rad, tips 10 cm apart: the object fits between
+# them at every alpha; robosuite's reset has them half closed, 0.5 rad, 3 cm) and follow
+# robosuite's grip convention, +1 closes (`command_sign: -1`: the joints close toward 0).
 target: jaco
 title: Jaco arm with the Jaco three-finger gripper
 robot: Jaco
@@ -19,7 +22,7 @@ fingers:
     tip: {stock_body: thumb_distal, pos: [0.0, 0.0015, 0.023]}   # centre of thumb_pad_collision
     sync:
       - {name: th_sync, host: thbase, type: hinge, axis: [1, 0, 0], stock_joint: joint_thumb, stock_ref: 1.1,
-         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
+         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 1.1, command_sign: -1.0, kp: 20,
          forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: th_sync_distal, host: thhub, type: hinge, axis: [-1, 0, 0], stock_joint: joint_thumb_distal, stock_ref: -0.5,
          range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
@@ -40,7 +43,7 @@ fingers:
     tip: {stock_body: index_distal, pos: [0.0, -0.0015, 0.023]}   # centre of index_pad_collision
     sync:
       - {name: ff_sync, host: ffknuckle, type: hinge, axis: [-1, 0, 0], stock_joint: joint_index, stock_ref: 1.1,
-         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
+         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 1.1, command_sign: -1.0, kp: 20,
          forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: ff_sync_distal, host: ffmiddle, type: hinge, axis: [1, 0, 0], stock_joint: joint_index_distal, stock_ref: -0.5,
          range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
@@ -61,7 +64,7 @@ fingers:
     tip: {stock_body: pinky_distal, pos: [0.0, -0.0015, 0.023]}   # centre of pinky_pad_collision
     sync:
       - {name: rf_sync, host: rfknuckle, type: hinge, axis: [-1, 0, 0], stock_joint: joint_pinky, stock_ref: 1.1,
-         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 0.5, command_sign: 1.0, kp: 20,
+         range: [0, 1.51], ctrlrange: [0, 1.51], frozen: 1.1, init: 1.1, command_sign: -1.0, kp: 20,
          forcerange: [-0.3, 0.3], damping: 0.15, armature: 0.0}
       - {name: rf_sync_distal, host: rfmiddle, type: hinge, axis: [1, 0, 0], stock_joint: joint_pinky_distal, stock_ref: -0.5,
          range: [0, 2], frozen: 0.0, init: 0.0, damping: 0.1, armature: 0.0}
