@@ -91,7 +91,7 @@ def test_the_turn_is_the_fraction_mean_alpha_on_any_robot():
 @pytest.mark.parametrize("target, robot", [
     ("sawyer", "herd"), ("sawyer", "Sawyer"), ("jaco", "Jaco"),
     pytest.param("jaco", "herd", marks=pytest.mark.xfail(strict=True, reason=(
-        "the alpha = 1 Jaco's finger links collide as boxes fitted to the stock meshes: the scripted grasp lifts "
+        "the alpha = 1 Jaco's finger links collide as the stock meshes' bounding boxes: the scripted grasp lifts "
         "the object 9 cm with 2-4 contacts (the stock's 12-16) and drops it on the way (0.11-0.15 m from the goal)")))])
 def test_the_gripper_picks_the_object_from_its_start_with_a_scripted_grasp(target, robot):
     """Descend, close, carry: the alpha = 1 robot and the stock robot reach the goal with no learning."""
