@@ -145,12 +145,15 @@ def gripper_reach(target: str) -> float:
     palm = model.body(PALM).id
     R_palm, p_palm = data.xmat[palm].reshape(3, 3), data.xpos[palm]
     approach, origin = R_palm @ frame[:3, 2], p_palm + R_palm @ frame[:3, 3]
-    reach = 0.0
-    for g in np.flatnonzero((model.geom_contype != 0) | (model.geom_conaffinity != 0)):
-        R_geom = data.geom_xmat[g].reshape(3, 3)
-        centre = data.geom_xpos[g] + R_geom @ model.geom_aabb[g, :3]
-        reach = max(reach, (centre - origin) @ approach + np.abs(R_geom.T @ approach) @ model.geom_aabb[g, 3:])
-    return float(reach)
+    geoms = np.flatnonzero((model.geom_contype != 0) | (model.geom_conaffinity != 0))
+    return max(box_reach(model, g, data.geom_xmat[g].reshape(3, 3), data.geom_xpos[g] - origin, approach)
+               for g in geoms)
+
+
+def box_reach(model, geom: int, rotation, position, direction) -> float:
+    """How far geom ``geom``'s bounding box reaches along ``direction``, its frame at ``rotation``, ``position``."""
+    centre = position + rotation @ model.geom_aabb[geom, :3]
+    return float(centre @ direction + np.abs(rotation.T @ direction) @ model.geom_aabb[geom, 3:])
 
 
 # The human hand's grasp axes in its palm's frame: a hand that wraps an object squeezes it

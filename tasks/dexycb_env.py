@@ -535,8 +535,7 @@ class HerdDexYCB(ManipulationEnv):
             if model.geom_contype[g] == 0 and model.geom_conaffinity[g] == 0:
                 continue
             R = R_object @ pose_matrix(np.zeros(3), model.geom_quat[g])[:3, :3]
-            centre = R_object @ model.geom_pos[g] + R @ model.geom_aabb[g, :3]
-            reach = max(reach, float(centre @ direction + np.abs(R.T @ direction) @ model.geom_aabb[g, 3:]))
+            reach = max(reach, demo_states.box_reach(model, g, R, R_object @ model.geom_pos[g], direction))
         return reach
 
     @property
