@@ -47,7 +47,7 @@ def palm_continuity(target: str, scene: str) -> dict:
                 set_alpha(env, float(alpha))
                 env.reset_to_state(frame)
                 pos, quat = env._palm_pose()
-                want = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence, float(alpha))
+                want = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence_at(frame), float(alpha))
                 dist.append(1000.0 * float(np.linalg.norm(pos - want[:3, 3])))
                 angle.append(float(np.rad2deg(quat_angle(quat, _quat_wxyz(want[:3, :3])))))
             out[f"frame_{frame}"] = {"max_mm": max(dist), "max_deg": max(angle), "alphas": ALPHAS.tolist()}

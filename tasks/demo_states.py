@@ -32,6 +32,17 @@ above it as the hand's tips are. A robot at α takes the fraction mean(α) of it
 rotation's angle and the translation scaled), so α = 0 is exactly the demonstration
 and α = 1 starts above the object with its jaws across it.
 
+**Frames where the hand holds the object.** The correspondence is made at every
+frame, from that frame's palm, tips and object. How far the hand has closed in on
+the object (:func:`closing_in`: 0 at the first frame, 1 from the frame the object
+leaves its place) lowers the gripper from its clear start to as deep between its
+jaws as the object goes (:func:`gripper_throat`), and on a held frame
+``HerdDexYCB.reset_to_state`` closes the jaws until they touch it. So the α = 1
+gripper holds the object where the hand holds it, at the lift and at the goal, and
+a reverse curriculum along the demonstration starts it from held states. Between
+the hand and the gripper a held frame is the blend of two grips and holds nothing
+well: there the fingers and the growing jaws can start inside the object.
+
 At α = 0 steps 1 and 2 change nothing and step 3 returns the arm's start pose;
 on a stock robot (robosuite's ``Sawyer`` + ``RethinkGripper``, ``Jaco`` +
 ``JacoThreeFingerGripper``) the palm is where the α = 1 robot's palm is
@@ -48,6 +59,7 @@ from scipy.spatial.transform import Rotation
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.models.grippers import hand_xml_file
+from herd_robosuite.models.morph import CONTYPE_OFF, sync_specs
 from herd_robosuite.models.robots import solve_arm_qpos
 from herd_robosuite.models.space import load_space
 
@@ -150,12 +162,51 @@ def gripper_reach(target: str) -> float:
                for g in geoms)
 
 
+@functools.lru_cache(maxsize=None)
+def _open_gripper_boxes(target: str) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding boxes (low, high corners) of the open α = 1 gripper's colliding geoms in its grasp frame."""
+    model, data, adr = hand_alone(target, 1)
+    data.qpos[:] = model.qpos0
+    data.qpos[adr] = 0.0
+    for spec in sync_specs(load_space(target)).values():
+        data.qpos[model.joint(spec["name"]).qposadr[0]] = spec["init"]  # open
+    mujoco.mj_kinematics(model, data)
+    frame = gripper_grasp_frame(target)
+    R_palm, p_palm = data.xmat[model.body(PALM).id].reshape(3, 3), data.xpos[model.body(PALM).id]
+    R, origin = R_palm @ frame[:3, :3], p_palm + R_palm @ frame[:3, 3]
+    low, high = [], []
+    for g in np.flatnonzero(((model.geom_contype | model.geom_conaffinity) & ~np.int32(CONTYPE_OFF)) != 0):
+        R_geom = data.geom_xmat[g].reshape(3, 3)
+        centre = R.T @ (data.geom_xpos[g] + R_geom @ model.geom_aabb[g, :3] - origin)
+        half = np.abs(R.T @ R_geom) @ model.geom_aabb[g, 3:]
+        low.append(centre - half)
+        high.append(centre + half)
+    return np.array(low), np.array(high)
+
+
+def gripper_throat(target: str, footprint) -> float:
+    """How deep an object can sit between the open α = 1 gripper's jaws, behind its grasp origin (m).
+
+    ``footprint`` is the object's half-extents across (x) and along (y) the jaws, about
+    the grasp frame's approach axis through the origin. The nearest colliding geom
+    above that footprint, along the approach, is where it would meet the gripper
+    (Sawyer: the fingers' cross bars; Jaco: the proximal links). Bounding boxes make
+    it an underestimate, never an overlap; ``inf`` when nothing is above it.
+    """
+    low, high = _open_gripper_boxes(target)
+    half = np.asarray(footprint, dtype=float)
+    above = (np.all(low[:, :2] < half, axis=1) & np.all(high[:, :2] > -half, axis=1) & (high[:, 2] < 0.0))
+    return float(-high[above, 2].max()) if above.any() else float("inf")
+
+
 def box_reach(model, geom: int, rotation, position, direction) -> float:
     """How far geom ``geom``'s bounding box reaches along ``direction``, its frame at ``rotation``, ``position``."""
     centre = position + rotation @ model.geom_aabb[geom, :3]
     return float(centre @ direction + np.abs(rotation.T @ direction) @ model.geom_aabb[geom, 3:])
 
 
+# An object this far (m) from where it lay at the first frame has been picked up: the hand holds it.
+LIFTED = 0.01
 # The human hand's grasp axes in its palm's frame: a hand that wraps an object squeezes it
 # between the curled fingers and the thumb and heel of the palm, along the fingers'
 # direction (y: the palm's z), and holds it in front of the palm (z, the approach: the palm's -y).
@@ -173,6 +224,31 @@ def grasp_correspondence(target: str, object_in_palm, standoff: float) -> np.nda
     hand[:3, :3] = HAND_GRASP_AXES
     hand[:3, 3] = np.asarray(object_in_palm, dtype=float) - standoff * HAND_GRASP_AXES[:, 2]
     return hand @ np.linalg.inv(gripper_grasp_frame(target))
+
+
+def closing_in(lowest_tip, object_top: float, lifted) -> np.ndarray:
+    """How far the hand has closed in on the object at each frame: 0 at the first, 1 once it holds it.
+
+    ``lowest_tip[t]`` is the hand's most advanced tip's height above the object's
+    centre along the approach at frame t (:data:`HAND_GRASP_AXES`), ``object_top``
+    the object's reach toward the hand, ``lifted[t]`` whether the object has left its
+    first-frame place by then. Closing in starts where the tips pass the object's top
+    (or where they are at the first frame, if lower) and is complete where they go
+    deepest before the object leaves its place; from then on (the lift and the carry)
+    the hand holds it (1). It never goes back (a running maximum). A hand that never
+    lifts the object never closes in on it (all 0).
+    """
+    depth = np.asarray(lowest_tip, dtype=float)
+    lifted = np.asarray(lifted, dtype=bool)
+    closing = np.zeros(len(depth))
+    if not lifted.any():  # the hand never picks the object up: it never holds it
+        return closing
+    held_from = int(np.argmax(lifted))
+    start, deepest = min(float(object_top), float(depth[0])), float(depth[:held_from + 1].min())
+    if start - deepest > 1e-6:
+        closing = np.clip((start - depth) / (start - deepest), 0.0, 1.0)
+    closing[held_from:] = 1.0
+    return np.maximum.accumulate(closing)
 
 
 def correspondence_at(full: np.ndarray, progress: float) -> np.ndarray:

@@ -151,6 +151,25 @@ def quat_angle(q1_wxyz, q2_wxyz) -> float:
     return 2.0 * float(np.arccos(min(1.0, d)))
 
 
+def _driven_sync_joints(target: str) -> dict[str, float]:
+    """The synchronised joints the grip command drives (a servo each), by herd name: the sign that closes them.
+
+    A grip command of +1 closes (robosuite's convention); ``command_sign`` is the
+    direction that command moves the joint.
+    """
+    return {spec["name"]: float(spec["command_sign"]) for spec in sync_specs(load_space(target)).values()
+            if spec.get("kp") is not None}
+
+
+def _subtree(model, body: int) -> set:
+    """``body`` and every body below it."""
+    out = {int(body)}
+    for b in range(int(body) + 1, model.nbody):
+        if int(model.body_parentid[b]) in out:
+            out.add(b)
+    return out
+
+
 @dataclass(frozen=True)
 class DemoState:
     """One state of a demonstration in the environment's world frame."""
@@ -342,6 +361,7 @@ class HerdDexYCB(ManipulationEnv):
             self._hand_qvel = np.array([model.joint(n).dofadr[0] for n in names])
             self._hand_actuators = np.array([model.actuator(f"{HAND_PREFIX}A_{n}").id for n in QPOS_NAMES])
             self._scratch = mujoco.MjData(model)  # kinematics of mapped states, apart from the simulation
+            grip = {HAND_PREFIX + name: sign for name, sign in _driven_sync_joints(self.target).items()}
         elif self.target is not None:
             # The alpha = 1 robot's palm, rigidly fixed to the end effector: where its observations are taken.
             hand1, _, _ = demo_states.hand_alone(self.target, 1)
@@ -352,9 +372,14 @@ class HerdDexYCB(ManipulationEnv):
             start = {HAND_PREFIX + s["stock_joint"]: s["init"] for s in sync_specs(load_space(self.target)).values()}
             self._stock_grip_qpos = np.array([model.joint(j).qposadr[0] for j in gripper.joints])
             self._stock_grip_start = np.array([start[j] for j in gripper.joints])
+            stock_name = {s["name"]: s["stock_joint"] for s in sync_specs(load_space(self.target)).values()}
+            grip = {HAND_PREFIX + stock_name[name]: sign for name, sign in _driven_sync_joints(self.target).items()}
         else:
             site = self.robots[0].gripper["right"].important_sites["grip_site"]
             self._palm = ("site", self.sim.model.site_name2id(site))
+            grip = {}
+        # The grip's driven joints and the direction that closes each (reset_to_state closes them on a held object).
+        self._grip_closing = [(model.joint(name).id, sign) for name, sign in grip.items()]
 
     # ----------------------------------------------------------------- observations
     def _palm_pose(self):
@@ -503,24 +528,56 @@ class HerdDexYCB(ManipulationEnv):
                              f"got {type(self.robots[0].robot_model).__name__}")
 
     @functools.cached_property
-    def grasp_correspondence(self) -> np.ndarray:
-        """The α = 1 palm in the α = 0 palm's frame: the gripper above the object, as the hand is at the first frame.
+    def _grasp_track(self) -> tuple[list[np.ndarray], np.ndarray]:
+        """Per demonstration frame: the grasp correspondence, and how far the hand has closed in on the object.
 
-        The gripper's grasp frame takes the hand's grasp axes (``demo_states.HAND_GRASP_AXES``),
-        over the object's centre, as high above the object as the hand's lowest tip is at the
-        first frame, plus the gripper's own reach past its grasp origin: it starts clear of the
-        object with its jaws across it, where closing after a descent grasps it.
+        At each frame the gripper's grasp frame takes the hand's grasp axes
+        (``demo_states.HAND_GRASP_AXES``) over the object's centre. Before the hand
+        closes in, it stands as high above the object as the hand's lowest tip is
+        (never lower than the object's top), plus the gripper's own reach past its
+        grasp origin: clear of the object, jaws across it, where closing after a
+        descent grasps it. As the hand closes in (``demo_states.closing_in``), the
+        gripper descends with it, until, from the frame the hand wraps the object on
+        (the lift and the carry included), it holds the object as deep between its
+        jaws as they take it (its grasp origin at the object's centre, or where the
+        object's top meets ``demo_states.gripper_throat``), where :meth:`reset_to_state`
+        closes its jaws on it.
         """
-        first = np.asarray(self.states.hand_qpos[0], dtype=float)
-        palm = self.mount0_to_world @ demo_states.palm_in_mount(self.target, first, end=0)
-        approach = palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, 2]
-        centre = np.asarray(self.object_start_pos, dtype=float)
-        tips = demo_states.tips_in_palm(self.target, 0, first) @ palm[:3, :3].T + palm[:3, 3]
-        top = self.object_reach(-approach)  # the object's top, seen from the gripper
-        clearance = max(float(np.min((centre - tips) @ approach)) - top, 0.0)
-        standoff = top + clearance + demo_states.gripper_reach(self.target)
-        object_in_palm = np.linalg.solve(palm, np.append(centre, 1.0))[:3]
-        return demo_states.grasp_correspondence(self.target, object_in_palm, standoff)
+        reach = demo_states.gripper_reach(self.target)
+        frames = []
+        for t in range(self.num_demo_frames):
+            state = self.demo_state(t)
+            hand = np.asarray(state.hand_qpos, dtype=float)
+            palm = self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
+            approach = palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, 2]
+            tips = demo_states.tips_in_palm(self.target, 0, hand) @ palm[:3, :3].T + palm[:3, 3]
+            top = self.object_reach(-approach, state.object_quat_wxyz)  # the object's top, seen from the gripper
+            lowest = float(np.min((state.object_pos - tips) @ approach))
+            footprint = [max(self.object_reach(s * axis, state.object_quat_wxyz) for s in (1, -1))
+                         for axis in (palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, i] for i in (0, 1))]
+            held = max(top - demo_states.gripper_throat(self.target, footprint), 0.0)  # as deep as the jaws take it
+            frames.append((np.linalg.solve(palm, np.append(state.object_pos, 1.0))[:3], lowest, top, held))
+        start = self.demo_state(0).object_pos
+        lifted = [np.linalg.norm(self.demo_state(t).object_pos - start) > demo_states.LIFTED
+                  for t in range(self.num_demo_frames)]
+        closing = demo_states.closing_in([f[1] for f in frames], frames[0][2], lifted)
+        correspondences = [
+            demo_states.grasp_correspondence(self.target, object_in_palm, (1.0 - c) * (max(lowest, top) + reach) + c * held)
+            for (object_in_palm, lowest, top, held), c in zip(frames, closing)]
+        return correspondences, closing
+
+    def grasp_correspondence_at(self, t: int) -> np.ndarray:
+        """The α = 1 palm in the α = 0 palm's frame at demonstration frame ``t`` (:attr:`_grasp_track`)."""
+        return self._grasp_track[0][t % self.num_demo_frames]
+
+    def grasp_closing(self, t: int) -> float:
+        """How far the hand has closed in on the object at frame ``t``: 0 at the first, 1 once it holds it."""
+        return float(self._grasp_track[1][t % self.num_demo_frames])
+
+    @property
+    def grasp_correspondence(self) -> np.ndarray:
+        """The grasp correspondence at the first frame, where episodes start: the gripper above the object, open."""
+        return self.grasp_correspondence_at(0)
 
     def object_reach(self, direction, quat_wxyz=None) -> float:
         """How far the object's collision geoms reach from its origin along ``direction`` (world).
@@ -561,8 +618,9 @@ class HerdDexYCB(ManipulationEnv):
         hand = np.asarray(state.hand_qpos, dtype=float)
         if hand.shape != (len(QPOS_NAMES),):
             raise ValueError(f"hand_qpos must have {len(QPOS_NAMES)} values ({QPOS_NAMES}), got shape {hand.shape}")
+        frame = max(state.frame, 0)  # a state not from the demonstration is placed as its first frame is
         palm_to_world = (self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
-                         @ demo_states.correspondence_at(self.grasp_correspondence, self.grasp_progress))
+                         @ demo_states.correspondence_at(self.grasp_correspondence_at(frame), self.grasp_progress))
         robot = self.robots[0]
         if self.is_herd_robot:
             model = self.sim.model._model
@@ -582,7 +640,8 @@ class HerdDexYCB(ManipulationEnv):
         The robot is put there by :meth:`map_state` (on any alpha, and on a stock robot of
         a herd target); the confinement is anchored at the arm's new end-effector pose.
         Velocities are zero and the hand's servo targets are its joints, so the hand holds
-        the pose. Returns the observations, as ``reset()``.
+        the pose. On a frame where the hand holds the object (:meth:`grasp_closing` 1),
+        the grip's joints close until they touch it. Returns the observations, as ``reset()``.
         """
         if not isinstance(state, DemoState):
             state = self.demo_state(int(state))
@@ -602,8 +661,35 @@ class HerdDexYCB(ManipulationEnv):
             data.ctrl[self._hand_actuators] = np.clip(hand, lo, hi)
         data.qpos[self._object_qpos] = np.concatenate([state.object_pos, state.object_quat_wxyz])
         data.qvel[self._object_qvel] = 0.0
+        if state.frame >= 0 and self.grasp_closing(state.frame) >= 1.0:
+            self._close_grip_on_object()
         self.sim.forward()
         return self._get_observations(force_update=True)
+
+    def _close_grip_on_object(self, increments: int = 40) -> None:
+        """Close each driven grip joint from where it is toward its closed limit, until it touches the object.
+
+        The hand's demonstration holds the object with its fingers; a gripper mapped onto
+        that frame must hold it with its jaws, whose joints the demonstration does not
+        have. Each stops at its first contact with the object (within 1/``increments``
+        of its travel), so the jaws start on the object's faces, neither open nor in it.
+        """
+        model, data = self.sim.model._model, self.sim.data._data
+        for joint, sign in self._grip_closing:
+            adr = model.jnt_qposadr[joint]
+            start, closed = float(data.qpos[adr]), model.jnt_range[joint][1 if sign > 0 else 0]
+            bodies = _subtree(model, model.jnt_bodyid[joint])
+            for value in np.linspace(start, closed, increments + 1)[1:]:
+                data.qpos[adr] = value
+                mujoco.mj_fwdPosition(model, data)
+                if any(self._touches_object(data.contact[i], bodies) for i in range(data.ncon)):
+                    break
+
+    def _touches_object(self, contact, bodies: set) -> bool:
+        """Whether ``contact`` is between the object and one of ``bodies``, touching or in it."""
+        model = self.sim.model._model
+        pair = {int(model.geom_bodyid[contact.geom1]), int(model.geom_bodyid[contact.geom2])}
+        return contact.dist <= 0.0 and self.object_body_id in pair and bool(pair & bodies)
 
     def hand_action(self, hand_qpos) -> np.ndarray:
         """The full action (arm held, grip open) whose hand servo targets are ``hand_qpos`` [30]."""

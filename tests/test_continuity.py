@@ -47,7 +47,7 @@ def test_a_demonstration_state_puts_the_palm_on_the_grasp_path_and_the_joints_in
         set_alpha(env, alpha)
         env.reset_to_state(frame)
         pos, quat = _palm(env)
-        expected = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence, alpha)
+        expected = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence_at(frame), alpha)
         assert np.linalg.norm(pos - expected[:3, 3]) < 1e-3, alpha
         assert np.rad2deg(quat_angle(quat, Rotation.from_matrix(expected[:3, :3]).as_quat(scalar_first=True))) < 1.0, alpha
         lo, hi = model.jnt_range[env._hand_joints].T

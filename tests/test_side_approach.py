@@ -72,7 +72,7 @@ def test_herd_dexycb_accepts_the_side_grasp_on_a_level_table(side, alpha):
             env.reset_to_state(frame)
             pos, quat = env._palm_pose()
             palm = (env.mount0_to_world @ demo_states.palm_in_mount("sawyer", env.demo_state(frame).hand_qpos, end=0)
-                    @ demo_states.correspondence_at(env.grasp_correspondence, alpha))
+                    @ demo_states.correspondence_at(env.grasp_correspondence_at(frame), alpha))
             assert np.linalg.norm(pos - palm[:3, 3]) < 1e-3
             turn = Rotation.from_matrix(palm[:3, :3]).inv() * Rotation.from_quat(np.roll(quat, -1))
             assert np.rad2deg(turn.magnitude()) < 1.0
