@@ -40,8 +40,9 @@ jaws as the object goes (:func:`gripper_throat`), and on a held frame
 ``HerdDexYCB.reset_to_state`` closes the jaws until they touch it. So the α = 1
 gripper holds the object where the hand holds it, at the lift and at the goal, and
 a reverse curriculum along the demonstration starts it from held states. Between
-the hand and the gripper a held frame is the blend of two grips and holds nothing
-well: there the fingers and the growing jaws can start inside the object.
+the hand and the gripper a frame closing in blends two grips, whose fingers and
+growing jaws can overlap the object by centimetres; ``HerdDexYCB.reset_to_state``
+backs such a palm straight off the object, as little as takes it out.
 
 At α = 0 steps 1 and 2 change nothing and step 3 returns the arm's start pose;
 on a stock robot (robosuite's ``Sawyer`` + ``RethinkGripper``, ``Jaco`` +

@@ -603,14 +603,15 @@ class HerdDexYCB(ManipulationEnv):
         alpha = getattr(self, "herd_alpha", None)  # set_alpha's; a robot built outside make_env has its build's
         return float(np.mean(self.robots[0].robot_model.alpha if alpha is None else alpha))
 
-    def map_state(self, state: DemoState | int) -> tuple[np.ndarray, np.ndarray | None]:
+    def map_state(self, state: DemoState | int, backoff: float = 0.0) -> tuple[np.ndarray, np.ndarray | None]:
         """The arm's joints and the hand's 30 joints that put this robot in ``state`` (``tasks.demo_states``).
 
         The palm takes the pose the state gives the alpha = 0 hand, moved by the fraction
         :attr:`grasp_progress` of :attr:`grasp_correspondence`; the hand's joints are the
         state's clipped into this robot's ranges, and the arm (inverse kinematics from its
         start pose) takes up the rest. On a stock robot the hand joints are None and the
-        palm is the alpha = 1 robot's.
+        palm is the alpha = 1 robot's. ``backoff`` (m) moves the palm that far straight
+        away from the state's object.
         """
         self._require_target("map_state")
         if not isinstance(state, DemoState):
@@ -621,6 +622,9 @@ class HerdDexYCB(ManipulationEnv):
         frame = max(state.frame, 0)  # a state not from the demonstration is placed as its first frame is
         palm_to_world = (self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
                          @ demo_states.correspondence_at(self.grasp_correspondence_at(frame), self.grasp_progress))
+        if backoff:
+            away = palm_to_world[:3, 3] - np.asarray(state.object_pos, dtype=float)
+            palm_to_world[:3, 3] += backoff * away / np.linalg.norm(away)
         robot = self.robots[0]
         if self.is_herd_robot:
             model = self.sim.model._model
@@ -646,6 +650,8 @@ class HerdDexYCB(ManipulationEnv):
         if not isinstance(state, DemoState):
             state = self.demo_state(int(state))
         arm, hand = self.map_state(state)
+        if hand is not None and state.frame > 0 and 0.0 < self.grasp_progress < 1.0 and self.grasp_closing(state.frame) > 0:
+            arm, hand = self._out_of_object(state, arm, hand)
         robot = self.robots[0]
         start = robot.init_qpos
         robot.init_qpos = arm  # the reset puts the arm there, loads its controller there and anchors the confinement
@@ -665,6 +671,41 @@ class HerdDexYCB(ManipulationEnv):
             self._close_grip_on_object()
         self.sim.forward()
         return self._get_observations(force_update=True)
+
+    def _penetration(self, state: DemoState, arm: np.ndarray, hand: np.ndarray) -> float:
+        """How deep (m) the robot in this pose is in the state's object (kinematics and collision only)."""
+        model, data = self.sim.model._model, self.sim.data._data
+        data.qpos[self.robots[0]._ref_joint_pos_indexes] = arm
+        data.qpos[self._hand_qpos] = hand
+        data.qpos[self._object_qpos] = np.concatenate([state.object_pos, state.object_quat_wxyz])
+        mujoco.mj_fwdPosition(model, data)
+        robot = _subtree(model, self._eef_body_id)
+        return max([-c.dist for c in data.contact[:data.ncon] if self._touches_object(c, robot)], default=0.0)
+
+    def _out_of_object(self, state: DemoState, arm, hand, tolerance: float = 0.003, reach: float = 0.06,
+                       halvings: int = 6):
+        """The pose backed off the object, as little as takes it out (within ``tolerance``), at most ``reach``.
+
+        Between the hand and the gripper a frame where the hand closes in on the object
+        blends two grips: the palm has turned part of the way to the gripper's grasp, the
+        fingers still curl as the hand's and the jaws have grown part of the way, and
+        together they can start centimetres inside the object, which the first step
+        would then throw. Backing the palm straight away from the object, by bisection,
+        starts the robot on it instead; the hand's and the gripper's own frames
+        (alpha 0 and 1) are never moved.
+        """
+        if self._penetration(state, arm, hand) <= tolerance:
+            return arm, hand
+        near, far = 0.0, reach  # ``near`` is in the object; ``far`` is taken to be out of it
+        best = self.map_state(state, backoff=far)
+        for _ in range(halvings):
+            middle = (near + far) / 2
+            pose = self.map_state(state, backoff=middle)
+            if self._penetration(state, *pose) <= tolerance:
+                far, best = middle, pose
+            else:
+                near = middle
+        return best
 
     def _close_grip_on_object(self, increments: int = 40) -> None:
         """Close each driven grip joint from where it is toward its closed limit, until it touches the object.

@@ -48,7 +48,12 @@ def test_a_demonstration_state_puts_the_palm_on_the_grasp_path_and_the_joints_in
         env.reset_to_state(frame)
         pos, quat = _palm(env)
         expected = hand_palm @ demo_states.correspondence_at(env.grasp_correspondence_at(frame), alpha)
-        assert np.linalg.norm(pos - expected[:3, 3]) < 1e-3, alpha
+        # on the grasp path, or (a frame closing in, between hand and gripper) backed straight off the object
+        away = expected[:3, 3] - env.demo_state(frame).object_pos
+        offset = pos - expected[:3, 3]
+        along = float(offset @ away / np.linalg.norm(away))
+        assert np.linalg.norm(offset - along * away / np.linalg.norm(away)) < 1e-3, alpha
+        assert -1e-3 < along < (0.061 if 0 < alpha < 1 and env.grasp_closing(frame) > 0 else 1e-3), alpha
         assert np.rad2deg(quat_angle(quat, Rotation.from_matrix(expected[:3, :3]).as_quat(scalar_first=True))) < 1.0, alpha
         lo, hi = model.jnt_range[env._hand_joints].T
         hand = data.qpos[env._hand_qpos]

@@ -52,6 +52,21 @@ def test_a_held_frame_starts_with_the_jaws_on_the_object_not_in_it(gripper, fram
     assert max(-c.dist for c in on_object) < 0.003
 
 
+@pytest.mark.parametrize("alpha", [0.3, 0.6, 0.8])
+def test_between_hand_and_gripper_a_held_frame_starts_on_the_object_not_in_it(alpha):
+    """The blend of two grips, backed off the object: at most 3 mm in it (8-16 mm before)."""
+    env = make_env("HerdDexYCB", "sawyer", alpha, scene=SCENE)
+    try:
+        model, data = env.sim.model._model, env.sim.data._data
+        robot = _subtree(model, env._eef_body_id)
+        for frame in (-1, -30):
+            env.reset_to_state(frame)
+            depth = [-c.dist for c in data.contact[:data.ncon] if env._touches_object(c, robot)]
+            assert max(depth, default=0.0) < 0.0035, (alpha, frame)
+    finally:
+        env.close()
+
+
 def test_the_object_stays_in_the_closing_grip_at_the_goal(gripper):
     """The last frame, at the goal: with the arm held and the grip closing, the object stays off the table."""
     env = gripper
