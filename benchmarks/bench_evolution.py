@@ -28,7 +28,7 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "max_steps", "status", "steps",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "hold_new_inputs", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "command")
 
@@ -38,9 +38,10 @@ CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
-              gate: str = "sampled", max_steps: int = DEFAULT_CAP) -> str:
+              gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False) -> str:
+    """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``), not in older names."""
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
-             + (["gate-mean"] if gate == "mean" else [])
+             + (["gate-mean"] if gate == "mean" else []) + (["held"] if held else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -86,22 +87,25 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
 
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
-                                         r["seed"], r["max_steps"]))
+                                         bool(r.get("hold_new_inputs")), r["seed"], r["max_steps"]))
     write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
-             "(`herd evolve --gate`).", "",
-             "| target | method | jacobian | preset | metric | gate | seed | cap | status | steps | wall (min) | rounds | "
-             "success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "(`herd evolve --gate`). `new inputs`: the carried policy's weights on the inputs idle on the hand "
+             "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
+             "before it).", "",
+             "| target | method | jacobian | preset | metric | gate | new inputs | seed | cap | status | steps | "
+             "wall (min) | rounds | success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {r['seed']} | {r['max_steps']:,}"
+                     f"{r.get('gate') or 'sampled'} | {'held' if r.get('hold_new_inputs') else 'free'} | "
+                     f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
@@ -174,6 +178,9 @@ def main() -> int:
                         help="what passes the thresholds (herd evolve --gate; default: the preset's, sampled)")
     parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
     parser.add_argument("--max-steps", type=int, default=600_000)
+    parser.add_argument("--free-inputs", action="store_true",
+                        help="train the carried policy's weights on the inputs idle on the hand too (herd evolve "
+                             "--no-hold-new-inputs), as the runs before hold_new_inputs did; their folders")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     if args.report:
@@ -187,9 +194,11 @@ def main() -> int:
         for seed in args.seed or [0]:
             config = config_from_preset(args.preset, target=target, method=method, seed=seed,
                                         jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
+                                        hold_new_inputs=False if args.free_inputs else None,
                                         workers=args.workers, progress=True, run_dir="unused")
             name_of = lambda cap: cell_name(target, method, jacobian if method == "deps" else None,  # noqa: E731
-                                            args.preset, seed, config.step_metric, config.gate, cap)
+                                            args.preset, seed, config.step_metric, config.gate, cap,
+                                            held=config.hold_new_inputs)
             run_dir = RUNS / name_of(args.max_steps)
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -203,12 +212,14 @@ def main() -> int:
                        f"--max-steps {args.max_steps} --workers {args.workers}"
                        + (f" --jacobian {jacobian}" if method == "deps" else "")
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
-                       + (f" --gate {args.gate}" if args.gate else ""))
+                       + (f" --gate {args.gate}" if args.gate else "")
+                       + (" --no-hold-new-inputs" if args.free_inputs else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
-            same = lambda r: all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
-                                                             "step_metric", "gate", "max_steps"))
+            same = lambda r: (all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
+                                                              "step_metric", "gate", "max_steps"))
+                              and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"]))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -211,3 +211,23 @@ def test_a_capped_run_resumed_under_a_larger_cap_goes_on_from_where_it_stopped(r
         with open(folder / PROGRESS, newline="") as handle:
             rows[name] = list(csv.DictReader(handle))
     assert len(rows["after"]) > len(rows["before"]) and rows["after"][:len(rows["before"])] == rows["before"]
+
+
+def test_the_inputs_idle_on_the_hand_keep_zero_weight_while_the_carried_policy_trains(reference):
+    """The reference run's NPG step is on robots whose arm moves: the arm's readings stay unread."""
+    import torch
+
+    from herd_robosuite.learning.policies import load_policy
+
+    run_dir, result = reference
+    assert result["npg_updates"] >= 1
+    env = HandTaskFactory(scene=None, robot="hand", target="sawyer")()
+    try:
+        on_hand = list(env.idle_parts().observations)
+    finally:
+        env.close()
+    assert on_hand
+    policy = load_policy(Path(run_dir) / "policy.safetensors")
+    first = [m for m in policy.mean_net if isinstance(m, torch.nn.Linear)][0]
+    assert torch.count_nonzero(first.weight[:, on_hand]) == 0
+    assert torch.count_nonzero(first.weight) > 0

@@ -20,6 +20,7 @@ def _evolve(args: argparse.Namespace) -> int:
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
         gate=args.gate, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
+        hold_new_inputs=args.hold_new_inputs,
         workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
     if args.preset == "quick" and not args.json:
         print(f"herd: quick preset (n = {config.jacobian_samples}, xi = {config.step}, capped at {config.max_steps:,} "
@@ -75,6 +76,10 @@ def register(subparsers) -> None:
     ev.add_argument("--gate", choices=GATES,
                     help="what must reach the thresholds: sampled (the training batch's success, default) or "
                          "mean (the policy's mean action on the same robots, the policy as deployed)")
+    ev.add_argument("--hold-new-inputs", action=argparse.BooleanOptionalAction, default=None,
+                    help="keep the inputs idle on the hand (the arm's and synchronised joints' readings) at zero "
+                         "weight while a carried policy trains (default: on; off lets one NPG step tie them to "
+                         "chance successes, which undid the expert at alpha = 0.15)")
     ev.add_argument("--episodes", type=int, help="episodes per NPG batch (Table 3: 12)")
     ev.add_argument("--step-size", type=float, help="NPG normalised step (paper 1e-4, default 0.1)")
     ev.add_argument("--eval-episodes", type=int, help="deterministic episodes of the evaluation on the target robot")

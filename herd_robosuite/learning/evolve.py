@@ -45,6 +45,13 @@ the same robots for NPG, so a failing batch costs two, and the deterministic
 episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
 
+**Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
+and the synchronised joints' readings are constant on the hand, so the carried
+policy learned without them. While it trains along the path their first-layer
+weights stay at zero, as on the hand; trained, they fit chance correlations with
+a batch's few successes and, as the arm moves, swing the elbow and wrist (one
+NPG step undid the expert at alpha = 0.15).
+
 Baselines run in the same loop, with the same thresholds and the same NPG:
 ``finetune`` starts at the goal with the expert; ``scratch`` starts at the goal
 with a fresh policy and the expert's reverse curriculum along the
@@ -77,6 +84,7 @@ from herd_robosuite import deps
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.learning.logging_utils import CsvLog, ScalarLog
 from herd_robosuite.learning.npg import NPG
 from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, save_policy
@@ -126,6 +134,12 @@ class EvolveConfig:
     :param stock_episodes: episodes of the evaluation on robosuite's stock robot (0: none).
     :param max_steps: the cap on simulation steps, everything counted.
     :param initial_policy: the policy to carry (None: the scene's shipped expert; unused by ``scratch``).
+    :param hold_new_inputs: keep at zero weight, on every robot, the inputs that never change on the
+        hand (the arm's and the synchronised joints' readings) while a carried policy trains (every
+        method but ``scratch``). Normalised on the first batches that see them move, they carry
+        chance correlations with the few successes of a 12-episode batch: one NPG step of 0.1 or
+        0.01 then took the expert at alpha = 0.15 from 0.25 to 0.0 success for good, and held, the
+        same steps took it to 0.42-0.67 (README, Evolution).
     """
 
     scene: str | None = None
@@ -153,6 +167,7 @@ class EvolveConfig:
     stock_episodes: int = 50
     max_steps: int = 3_000_000
     initial_policy: str | None = None
+    hold_new_inputs: bool = True
     workers: int | None = None
     backend: str = "process"
     resume: bool = False
@@ -176,11 +191,16 @@ class EvolveConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        if self.method == "scratch":
+            self.hold_new_inputs = False  # a fresh policy has no inputs it learned without
 
     # Settings a resumed run must share with its checkpoint (the others may change, e.g. workers).
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
-                 "gate", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy")
+                 "gate", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
+                 "hold_new_inputs")
+    # What a checkpoint that predates a setting ran with, where that is not the setting's default.
+    PREDATES = {"hold_new_inputs": False}
 
     def summary(self) -> dict:
         return {spec.name: getattr(self, spec.name) for spec in fields(self)}
@@ -323,8 +343,9 @@ class Evolution:
     def load_checkpoint(self) -> None:
         tensors, meta = read_tensors(self.checkpoint_path, kind="evolution-checkpoint")
         saved, now = meta["config"], self.config.summary()
-        # A setting a checkpoint predates (``gate``) ran at its default.
-        saved = {k: saved.get(k, getattr(EvolveConfig, k, None)) for k in EvolveConfig.PATH_KEYS}
+        # A setting a checkpoint predates ran as ``PREDATES`` says, or else at its default (``gate``).
+        saved = {k: saved.get(k, EvolveConfig.PREDATES.get(k, getattr(EvolveConfig, k, None)))
+                 for k in EvolveConfig.PATH_KEYS}
         changed = [k for k in EvolveConfig.PATH_KEYS if saved[k] != now.get(k)]
         if changed:
             raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
@@ -352,6 +373,9 @@ class Evolution:
         parts = self.layout_env.idle_parts(alpha_far)
         if parts and self.state.batch == 0:
             parts.neutralise(self.policy)  # a no-op for the shipped experts, which are neutral
+        if self.config.hold_new_inputs and self.config.method != "scratch":
+            on_hand = self.layout_env.idle_parts(np.zeros_like(self.goal)).observations
+            parts = IdleParts(parts.actions if parts else (), tuple(set(on_hand) | set(parts.observations if parts else ())))
         self.npg.parameter_mask = parts.parameter_mask(self.policy) if parts else None
         self._idle_for = key
 
@@ -521,7 +545,7 @@ class Evolution:
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
-            "gate": cfg.gate, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
+            "gate": cfg.gate, "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
