@@ -20,7 +20,7 @@ from robosuite.models.grippers.gripper_model import GripperModel
 
 from herd_robosuite.models import adroit, build_context
 from herd_robosuite.models.hand_builder import apply_to_xml, superset_xml
-from herd_robosuite.models.morph import morph, sync_specs
+from herd_robosuite.models.morph import actuated_syncs, morph, sync_specs
 from herd_robosuite.models.space import load_space
 
 _CACHE = Path(tempfile.gettempdir()) / f"herd_robosuite_{os.getuid() if hasattr(os, 'getuid') else 'user'}"
@@ -55,7 +55,7 @@ class HerdHandGripper(GripperModel):
         self.alpha = build_context.current_alpha(self.target)
         super().__init__(hand_xml_file(self.target, self.alpha), idn=idn)
         self._syncs = sync_specs(self.space)
-        self._actuated_syncs = [s for s in self._syncs.values() if "ctrlrange" in s]
+        self._actuated_syncs = actuated_syncs(self.space)
         self._ranges = {}
         self.set_alpha(self.alpha)
 

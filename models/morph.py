@@ -154,6 +154,11 @@ def hand_base() -> HandBase:
                     finger_joints, _floats(grasp.get("pos")), pairs)
 
 
+def actuated_syncs(space: ParameterSpace) -> list[dict]:
+    """The synchronised joints the grip command drives, a position servo each (those with a ``ctrlrange``)."""
+    return [spec for spec in sync_specs(space).values() if "ctrlrange" in spec]
+
+
 def sync_specs(space: ParameterSpace) -> dict[str, dict]:
     """All synchronised joints of a space by name, with their finger."""
     out = {}

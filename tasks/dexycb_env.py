@@ -82,7 +82,7 @@ from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.observables import Observable, sensor
 
 from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
-from herd_robosuite.models.morph import sync_specs
+from herd_robosuite.models.morph import actuated_syncs, sync_specs
 from herd_robosuite.models.robots import arm_start_qpos, forearm_length, mount_home_pose
 from herd_robosuite.models.space import load_space
 from herd_robosuite.state_trajectory import StateTrajectory
@@ -149,16 +149,6 @@ def quat_angle(q1_wxyz, q2_wxyz) -> float:
     """Rotation angle (rad, in [0, π]) between two orientations."""
     d = abs(float(np.dot(q1_wxyz, q2_wxyz)) / (np.linalg.norm(q1_wxyz) * np.linalg.norm(q2_wxyz)))
     return 2.0 * float(np.arccos(min(1.0, d)))
-
-
-def _driven_sync_joints(target: str) -> dict[str, float]:
-    """The synchronised joints the grip command drives (a servo each), by herd name: the sign that closes them.
-
-    A grip command of +1 closes (robosuite's convention); ``command_sign`` is the
-    direction that command moves the joint.
-    """
-    return {spec["name"]: float(spec["command_sign"]) for spec in sync_specs(load_space(target)).values()
-            if spec.get("kp") is not None}
 
 
 def _subtree(model, body: int) -> set:
@@ -361,7 +351,7 @@ class HerdDexYCB(ManipulationEnv):
             self._hand_qvel = np.array([model.joint(n).dofadr[0] for n in names])
             self._hand_actuators = np.array([model.actuator(f"{HAND_PREFIX}A_{n}").id for n in QPOS_NAMES])
             self._scratch = mujoco.MjData(model)  # kinematics of mapped states, apart from the simulation
-            grip = {HAND_PREFIX + name: sign for name, sign in _driven_sync_joints(self.target).items()}
+            grip = {HAND_PREFIX + s["name"]: s["command_sign"] for s in actuated_syncs(load_space(self.target))}
         elif self.target is not None:
             # The alpha = 1 robot's palm, rigidly fixed to the end effector: where its observations are taken.
             hand1, _, _ = demo_states.hand_alone(self.target, 1)
@@ -369,17 +359,20 @@ class HerdDexYCB(ManipulationEnv):
             self._palm = ("eef", self._eef_body_id, demo_states.palm_in_mount(self.target, frozen, end=1))
             # ... and its fingers start as the alpha = 1 robot's (Jaco: open, where robosuite's are half closed).
             gripper = robot.gripper["right"]
-            start = {HAND_PREFIX + s["stock_joint"]: s["init"] for s in sync_specs(load_space(self.target)).values()}
+            space = load_space(self.target)
+            start = {HAND_PREFIX + s["stock_joint"]: s["init"] for s in sync_specs(space).values()}
             self._stock_grip_qpos = np.array([model.joint(j).qposadr[0] for j in gripper.joints])
             self._stock_grip_start = np.array([start[j] for j in gripper.joints])
-            stock_name = {s["name"]: s["stock_joint"] for s in sync_specs(load_space(self.target)).values()}
-            grip = {HAND_PREFIX + stock_name[name]: sign for name, sign in _driven_sync_joints(self.target).items()}
+            grip = {HAND_PREFIX + s["stock_joint"]: s["command_sign"] for s in actuated_syncs(space)}
         else:
             site = self.robots[0].gripper["right"].important_sites["grip_site"]
             self._palm = ("site", self.sim.model.site_name2id(site))
             grip = {}
-        # The grip's driven joints and the direction that closes each (reset_to_state closes them on a held object).
-        self._grip_closing = [(model.joint(name).id, sign) for name, sign in grip.items()]
+        # The grip's driven joints, the direction that closes each (+1 closes: ``command_sign`` is where
+        # that command moves the joint) and the bodies each moves: reset_to_state closes them on a held object.
+        self._grip_closing = [(model.joint(name).id, float(sign), _subtree(model, model.joint(name).bodyid[0]))
+                              for name, sign in grip.items()]
+        self._robot_bodies = _subtree(model, self._eef_body_id)  # the hand or gripper, on the end effector
 
     # ----------------------------------------------------------------- observations
     def _palm_pose(self):
@@ -544,9 +537,11 @@ class HerdDexYCB(ManipulationEnv):
         closes its jaws on it.
         """
         reach = demo_states.gripper_reach(self.target)
-        frames = []
+        frames, lifted = [], []
+        start = self.demo_state(0).object_pos
         for t in range(self.num_demo_frames):
             state = self.demo_state(t)
+            lifted.append(np.linalg.norm(state.object_pos - start) > demo_states.LIFTED)
             hand = np.asarray(state.hand_qpos, dtype=float)
             palm = self.mount0_to_world @ demo_states.palm_in_mount(self.target, hand, end=0)
             approach = palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, 2]
@@ -557,9 +552,6 @@ class HerdDexYCB(ManipulationEnv):
                          for axis in (palm[:3, :3] @ demo_states.HAND_GRASP_AXES[:, i] for i in (0, 1))]
             held = max(top - demo_states.gripper_throat(self.target, footprint), 0.0)  # as deep as the jaws take it
             frames.append((np.linalg.solve(palm, np.append(state.object_pos, 1.0))[:3], lowest, top, held))
-        start = self.demo_state(0).object_pos
-        lifted = [np.linalg.norm(self.demo_state(t).object_pos - start) > demo_states.LIFTED
-                  for t in range(self.num_demo_frames)]
         closing = demo_states.closing_in([f[1] for f in frames], frames[0][2], lifted)
         correspondences = [
             demo_states.grasp_correspondence(self.target, object_in_palm, (1.0 - c) * (max(lowest, top) + reach) + c * held)
@@ -679,8 +671,8 @@ class HerdDexYCB(ManipulationEnv):
         data.qpos[self._hand_qpos] = hand
         data.qpos[self._object_qpos] = np.concatenate([state.object_pos, state.object_quat_wxyz])
         mujoco.mj_fwdPosition(model, data)
-        robot = _subtree(model, self._eef_body_id)
-        return max([-c.dist for c in data.contact[:data.ncon] if self._touches_object(c, robot)], default=0.0)
+        return max([-c.dist for c in data.contact[:data.ncon] if self._touches_object(c, self._robot_bodies)],
+                   default=0.0)
 
     def _out_of_object(self, state: DemoState, arm, hand, tolerance: float = 0.003, reach: float = 0.06,
                        halvings: int = 6):
@@ -716,10 +708,9 @@ class HerdDexYCB(ManipulationEnv):
         of its travel), so the jaws start on the object's faces, neither open nor in it.
         """
         model, data = self.sim.model._model, self.sim.data._data
-        for joint, sign in self._grip_closing:
+        for joint, sign, bodies in self._grip_closing:
             adr = model.jnt_qposadr[joint]
             start, closed = float(data.qpos[adr]), model.jnt_range[joint][1 if sign > 0 else 0]
-            bodies = _subtree(model, model.jnt_bodyid[joint])
             for value in np.linspace(start, closed, increments + 1)[1:]:
                 data.qpos[adr] = value
                 mujoco.mj_fwdPosition(model, data)

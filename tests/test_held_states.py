@@ -4,7 +4,6 @@ import pytest
 
 from herd_robosuite.evolution import make_env
 from herd_robosuite.tasks import demo_states
-from herd_robosuite.tasks.dexycb_env import _subtree
 
 SCENE = "008_pudding_box_synthetic"
 
@@ -45,7 +44,7 @@ def test_a_held_frame_starts_with_the_jaws_on_the_object_not_in_it(gripper, fram
     env = gripper
     model, data = env.sim.model._model, env.sim.data._data
     env.reset_to_state(frame)
-    jaw_bodies = set().union(*(_subtree(model, model.jnt_bodyid[joint]) for joint, _ in env._grip_closing))
+    jaw_bodies = set().union(*(bodies for _, _, bodies in env._grip_closing))
     on_object = [c for c in data.contact[:data.ncon]
                  if env.object_body_id in (model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2])]
     assert {int(model.geom_bodyid[g]) for c in on_object for g in (c.geom1, c.geom2)} & jaw_bodies
@@ -57,11 +56,10 @@ def test_between_hand_and_gripper_a_held_frame_starts_on_the_object_not_in_it(al
     """The blend of two grips, backed off the object: at most 3 mm in it (8-16 mm before)."""
     env = make_env("HerdDexYCB", "sawyer", alpha, scene=SCENE)
     try:
-        model, data = env.sim.model._model, env.sim.data._data
-        robot = _subtree(model, env._eef_body_id)
+        data = env.sim.data._data
         for frame in (-1, -30):
             env.reset_to_state(frame)
-            depth = [-c.dist for c in data.contact[:data.ncon] if env._touches_object(c, robot)]
+            depth = [-c.dist for c in data.contact[:data.ncon] if env._touches_object(c, env._robot_bodies)]
             assert max(depth, default=0.0) < 0.0035, (alpha, frame)
     finally:
         env.close()
