@@ -16,6 +16,7 @@ another machine. Time nothing else on the machine while this runs.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import shlex
@@ -75,6 +76,34 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> None:
             return
 
 
+def path_success(run_dir: Path) -> tuple[float, int] | None:
+    """The mean success of a run's batches on the path (probes and training batches, each judged by
+    its gate), and how many there were; None for a run without any (``finetune``, ``scratch``).
+
+    A round passes once one batch reaches q, so the rounds alone say little about the policy: at
+    40 % per batch, a pass at 8 of 12 comes in about one batch in 13. This mean is what the policy
+    did along the path.
+    """
+    progress = run_dir / "progress.csv"
+    if not progress.exists():
+        return None
+    with open(progress, newline="") as handle:
+        rates = [float(r["success_rate"]) for r in csv.DictReader(handle) if r["phase"] == "path" and r["success_rate"]]
+    return (sum(rates) / len(rates), len(rates)) if rates else None
+
+
+def _path_success_cell(run_dir: Path) -> str:
+    found = path_success(run_dir)
+    return "" if found is None else f"{found[0]:.2f} ({found[1]})"
+
+
+def row_folder(row: dict) -> Path:
+    """The run folder of a finished row."""
+    return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
+                            row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
+                            held=bool(row.get("hold_new_inputs")))
+
+
 def parse_cell(text: str) -> tuple[str, str, str | None]:
     """``TARGET:METHOD[:JACOBIAN]``, e.g. ``sawyer:deps:on-failure``."""
     parts = text.split(":")
@@ -96,18 +125,19 @@ def write_tables(rows: list[dict]) -> None:
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
              "(`herd evolve --gate`). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
-             "before it).", "",
+             "before it). `path batches`: the mean success of the batches on the path (:func:`path_success`), "
+             "and their number.", "",
              "| target | method | jacobian | preset | metric | gate | new inputs | seed | cap | status | steps | "
-             "wall (min) | rounds | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {'held' if r.get('hold_new_inputs') else 'free'} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
-                     f"{r['wall_s'] / 60:.1f} | {r['rounds']} | "
+                     f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_path_success_cell(row_folder(r))} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
     lines += ["", "Commands: each row's `command` in evolution.json. A row marked continued resumed the same cell's "
               "run capped under a smaller cap (its `continues`), so its steps and wall time include that run's."]
@@ -154,11 +184,12 @@ def report() -> None:
     finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     write_tables(finished)
     lines = ["", "## In progress (resumable; the checkpoints are committed)", "",
-             "| run | rounds | NPG updates | steps | wall (min) | distance to alpha = 1 | alpha min / mean / max |",
-             "|---|---|---|---|---|---|---|"]
+             "| run | rounds | NPG updates | steps | wall (min) | path batches | distance to alpha = 1 | "
+             "alpha min / mean / max |",
+             "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['run']} | {r['rounds']} | {r['npg_updates']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | "
-                     f"{r['distance']} | {r['alpha_min']} / {r['alpha_mean']} / {r['alpha_max']} |")
+                     f"{_path_success_cell(RUNS / r['run'])} | {r['distance']} | {r['alpha_min']} / {r['alpha_mean']} / {r['alpha_max']} |")
     with open(RESULTS / "evolution.md", "a") as handle:
         handle.write("\n".join(lines) + "\n")
     for r in rows:
