@@ -97,6 +97,12 @@ def _path_success_cell(run_dir: Path) -> str:
     return "" if found is None else f"{found[0]:.2f} ({found[1]})"
 
 
+def _new_inputs(row: dict) -> str:
+    if row["method"] == "scratch":
+        return "n/a"  # a fresh policy: every input is new to it
+    return "held" if row.get("hold_new_inputs") else "free"
+
+
 def row_folder(row: dict) -> Path:
     """The run folder of a finished row."""
     return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
@@ -125,7 +131,7 @@ def write_tables(rows: list[dict]) -> None:
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
              "(`herd evolve --gate`). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
-             "before it). `path batches`: the mean success of the batches on the path (:func:`path_success`), "
+             "before it; n/a for scratch's fresh policy). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
              "| target | method | jacobian | preset | metric | gate | new inputs | seed | cap | status | steps | "
              "wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
@@ -134,7 +140,7 @@ def write_tables(rows: list[dict]) -> None:
         lines.append("| (none yet) | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {'held' if r.get('hold_new_inputs') else 'free'} | "
+                     f"{r.get('gate') or 'sampled'} | {_new_inputs(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_path_success_cell(row_folder(r))} | "
