@@ -29,7 +29,7 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "hold_new_inputs", "max_steps", "status", "steps",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "hold_new_inputs", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "command")
 
@@ -39,10 +39,14 @@ CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
-              gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False) -> str:
-    """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``), not in older names."""
+              gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
+              gate_robots: str = "neighbourhood") -> str:
+    """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``), and
+    ``gate_robots="alpha"`` (``on-alpha``), both not in older names."""
+    on_alpha = gate_robots == "alpha" and method in ("deps", "linear")
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
-             + (["gate-mean"] if gate == "mean" else []) + (["held"] if held else [])
+             + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
+             + (["held"] if held else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -107,7 +111,14 @@ def row_folder(row: dict) -> Path:
     """The run folder of a finished row."""
     return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
-                            held=bool(row.get("hold_new_inputs")))
+                            held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row))
+
+
+def _gate_robots(row: dict) -> str:
+    """Where a path method's row judged its policy (rows before the setting: the neighbourhood)."""
+    if row["method"] not in ("deps", "linear"):
+        return ""
+    return row.get("gate_robots") or "neighbourhood"
 
 
 def parse_cell(text: str) -> tuple[str, str, str | None]:
@@ -131,16 +142,18 @@ def write_tables(rows: list[dict]) -> None:
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
              "(`herd evolve --gate`). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
-             "before it; n/a for scratch's fresh policy). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
+             "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
+             "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
+             "`--gate-robots`). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | new inputs | seed | cap | status | steps | "
-             "wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| target | method | jacobian | preset | metric | gate | judged on | new inputs | seed | cap | status | "
+             "steps | wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {_new_inputs(r)} | "
+                     f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_new_inputs(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_path_success_cell(row_folder(r))} | "
@@ -215,6 +228,9 @@ def main() -> int:
                         help="what passes the thresholds (herd evolve --gate; default: the preset's, sampled)")
     parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
     parser.add_argument("--max-steps", type=int, default=600_000)
+    parser.add_argument("--gate-robots", default=None, choices=("alpha", "neighbourhood"),
+                        help="where a round's policy is judged (herd evolve --gate-robots; default alpha); "
+                             "neighbourhood resumes the runs before the option, in their folders")
     parser.add_argument("--free-inputs", action="store_true",
                         help="train the carried policy's weights on the inputs idle on the hand too (herd evolve "
                              "--no-hold-new-inputs), as the runs before hold_new_inputs did; their folders")
@@ -232,10 +248,11 @@ def main() -> int:
             config = config_from_preset(args.preset, target=target, method=method, seed=seed,
                                         jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
                                         hold_new_inputs=False if args.free_inputs else None,
+                                        gate_robots=args.gate_robots,
                                         workers=args.workers, progress=True, run_dir="unused")
             name_of = lambda cap: cell_name(target, method, jacobian if method == "deps" else None,  # noqa: E731
                                             args.preset, seed, config.step_metric, config.gate, cap,
-                                            held=config.hold_new_inputs)
+                                            held=config.hold_new_inputs, gate_robots=config.gate_robots)
             run_dir = RUNS / name_of(args.max_steps)
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -250,13 +267,15 @@ def main() -> int:
                        + (f" --jacobian {jacobian}" if method == "deps" else "")
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
                        + (f" --gate {args.gate}" if args.gate else "")
-                       + (" --no-hold-new-inputs" if args.free_inputs else ""))
+                       + (" --no-hold-new-inputs" if args.free_inputs else "")
+                       + (f" --gate-robots {args.gate_robots}" if args.gate_robots else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
             same = lambda r: (all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
                                                               "step_metric", "gate", "max_steps"))
-                              and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"]))
+                              and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
+                              and _gate_robots(r) == _gate_robots(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

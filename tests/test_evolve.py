@@ -231,3 +231,39 @@ def test_the_inputs_idle_on_the_hand_keep_zero_weight_while_the_carried_policy_t
     first = [m for m in policy.mean_net if isinstance(m, torch.nn.Linear)][0]
     assert torch.count_nonzero(first.weight[:, on_hand]) == 0
     assert torch.count_nonzero(first.weight) > 0
+
+
+def test_a_round_judges_the_policy_on_alpha_itself_and_trains_on_robots_ahead(tmp_path, monkeypatch):
+    """Step 1 (HERD: "until the success rate on alpha reaches q"): the measurement runs on alpha; a failed
+    one adds episodes on robots drawn ahead, and NPG learns from both."""
+    from herd_robosuite.learning.evolve import Evolution
+
+    events = []
+    sample, update = Evolution._sample, Evolution._update
+
+    def recording_sample(self, robots, seed, deterministic=False, curriculum=False):
+        if not deterministic:  # not the evaluation on the target robot at the cap
+            events.append(("sample", np.asarray(self.state.alpha).copy(), np.array(robots), self.state.sample_range))
+        return sample(self, robots, seed, deterministic, curriculum)
+
+    def recording_update(self, episodes, seed):
+        events.append(("update", len(episodes)))
+        return update(self, episodes, seed)
+
+    monkeypatch.setattr(Evolution, "_sample", recording_sample)
+    monkeypatch.setattr(Evolution, "_update", recording_update)
+    config = _quick(tmp_path / "run", method="linear")
+    assert config.gate_robots == "alpha"  # the default
+    result = Evolution(config).run()
+    assert result["npg_updates"] >= 1
+    samples = [e for e in events if e[0] == "sample"]
+    judged = [s for s in samples if np.all(s[2] == s[1])]
+    ahead = [s for s in samples if not np.all(s[2] == s[1])]
+    assert judged and ahead
+    for _, alpha, robots, sample_range in ahead:  # toward the goal, within the sample range
+        assert np.all(robots >= alpha - 1e-12) and np.all(robots <= alpha + sample_range + 1e-12)
+    for i, event in enumerate(events):
+        if event[0] == "update":  # the measurement on alpha, then the robots ahead, then one step on both
+            assert events[i - 1][0] == events[i - 2][0] == "sample"
+            assert np.all(events[i - 2][2] == events[i - 2][1]) and not np.all(events[i - 1][2] == events[i - 1][1])
+            assert event[1] == len(events[i - 2][2]) + len(events[i - 1][2]) == 2 * config.episodes

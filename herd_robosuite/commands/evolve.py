@@ -18,7 +18,7 @@ def _evolve(args: argparse.Namespace) -> int:
         step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
         jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
-        gate=args.gate, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
+        gate=args.gate, gate_robots=args.gate_robots, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         hold_new_inputs=args.hold_new_inputs,
         workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
@@ -46,7 +46,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     from herd_robosuite.deps import STEP_METRICS
-    from herd_robosuite.learning.evolve import GATES, JACOBIAN_MODES, METHODS, PRESETS
+    from herd_robosuite.learning.evolve import GATE_ROBOTS, GATES, JACOBIAN_MODES, METHODS, PRESETS
     from herd_robosuite.models.space import TARGETS
 
     ev = subparsers.add_parser(
@@ -76,6 +76,9 @@ def register(subparsers) -> None:
     ev.add_argument("--gate", choices=GATES,
                     help="what must reach the thresholds: sampled (the training batch's success, default) or "
                          "mean (the policy's mean action on the same robots, the policy as deployed)")
+    ev.add_argument("--gate-robots", choices=GATE_ROBOTS,
+                    help="where a round's policy is judged: alpha (the robot itself, default) or neighbourhood "
+                         "(the training batch's robots drawn ahead of it, as runs before this option did)")
     ev.add_argument("--hold-new-inputs", action=argparse.BooleanOptionalAction, default=None,
                     help="keep the inputs idle on the hand (the arm's and synchronised joints' readings) at zero "
                          "weight while a carried policy trains (default: on; off lets one NPG step tie them to "

@@ -4,18 +4,23 @@ The algorithm (HERD Algorithm 1 with supplementary D; Table 3's values are the
 ``paper`` preset). State: the robot ``alpha`` in [0, 1]^D (0: the hand, 1: the
 target robot), the policy, the sample range ``r``. One round at ``alpha``:
 
-1. **Optimise near alpha.** A batch of ``episodes`` (12) episodes, each on a robot
-   drawn ahead of ``alpha`` toward the goal within ``r``
-   (:func:`herd_robosuite.deps.neighbours`), all from the demonstration's initial
-   state. If the batch's success rate reaches ``q`` (0.667, Table 3's two thirds:
-   8 of 12 episodes; rates are compared to three decimals) the round's policy
-   optimisation is over and ``r`` shrinks by ``range_shrink`` (0.995); otherwise
-   one NPG step is taken on the batch and another batch is drawn. The first batch
-   of a round is the probe of the new robot; a policy that passes it is not
-   updated (with all episodes successful, NPG's whitened advantages would be noise).
+1. **Optimise near alpha.** ``episodes`` (12) episodes on the robot ``alpha``
+   itself, all from the demonstration's initial state, measure the policy's success
+   there (``gate_robots="alpha"``, the default). If it reaches ``q`` (0.667, Table
+   3's two thirds: 8 of 12 episodes; rates are compared to three decimals) the
+   round's policy optimisation is over and ``r`` shrinks by ``range_shrink``
+   (0.995). Otherwise ``episodes`` more episodes run on robots drawn ahead of
+   ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.deps.neighbours`),
+   and one NPG step is taken on both sets (the robot itself is the neighbourhood's
+   nearest point, so its episodes are training data too, paid once); then the
+   robot is measured again. The first measurement of a round is the probe of the
+   new robot; a policy that passes it is not updated. With
+   ``gate_robots="neighbourhood"`` (every run before the option) one batch on the
+   drawn robots both decides and trains: the gate then asks for success up to
+   ``r`` ahead, three linf steps at the start, where the policy has not yet trained.
 2. **Jacobian** (``deps``). ``jacobian_samples`` (72) episodes on robots drawn the
-   same way (the passing batch's episodes are the first of them, so no episode is
-   paid twice), and the least-squares slope of episode *success* (0/1) against
+   same way (the passing measurement's episodes are the first of them, at offset
+   zero, so no episode is paid twice), and the least-squares slope of episode *success* (0/1) against
    their offsets from ``alpha`` (:func:`herd_robosuite.deps.fit_jacobian`).
    Success, not return: the task's reward is the at-goal flag and episodes end on
    success, so a return measures the same thing with more noise.
@@ -35,14 +40,13 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    only when that evaluation reaches 0.8 too. It is never taken from an earlier probe.
 
 **What passes a threshold** (``gate``). ``sampled`` (the default): the success
-of the training batch itself, actions drawn from the policy's Gaussian. Those
-are the episodes NPG learns from, so nothing is paid twice. ``mean`` (an option
+of sampled episodes, actions drawn from the policy's Gaussian. Those are
+episodes NPG can learn from, so nothing is paid twice. ``mean`` (an option
 with its own rows in the results): the policy's mean action on the same 12
 robots decides, the policy as it is deployed, and the Jacobian's signal is
 deterministic too (72 episodes whose success varies with the robot alone, not
-with the action noise). A batch that fails is followed by a sampled batch on
-the same robots for NPG, so a failing batch costs two, and the deterministic
-episodes are never training data. At the goal, the deterministic evaluation is
+with the action noise). A measurement that fails is followed by sampled episodes
+on the same robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
 
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
@@ -95,6 +99,7 @@ from herd_robosuite.learning.train import _call_seed, batch_summary, learner_sta
 METHODS = ("deps", "linear", "finetune", "scratch")
 JACOBIAN_MODES = ("every-round", "on-failure")
 GATES = ("sampled", "mean")
+GATE_ROBOTS = ("alpha", "neighbourhood")
 PHASES = ("path", "goal", "done", "capped")
 CHECKPOINT = "evolution.safetensors"
 POLICY = "policy.safetensors"
@@ -124,8 +129,11 @@ class EvolveConfig:
     :param range_shrink: lam_1 (Table 3: 0.995), r's factor per batch that reaches ``success_threshold``.
     :param success_threshold: q (Table 3: 0.667).
     :param goal_success: success required on the target robot (0.8).
-    :param gate: what passes ``success_threshold`` and ``goal_success``: ``"sampled"`` (the training
-        batch's success) or ``"mean"`` (the policy's mean action on the same robots; module docstring).
+    :param gate: what passes ``success_threshold`` and ``goal_success``: ``"sampled"`` (sampled
+        episodes' success) or ``"mean"`` (the policy's mean action on the same robots; module docstring).
+    :param gate_robots: where step 1 measures the policy: ``"alpha"`` (the robot itself, HERD's
+        "success rate on alpha") or ``"neighbourhood"`` (the training batch's robots drawn ahead of it,
+        as every run before this option did; module docstring).
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
@@ -158,6 +166,7 @@ class EvolveConfig:
     success_threshold: float = 0.667
     goal_success: float = 0.8
     gate: str = "sampled"
+    gate_robots: str = "alpha"
     episodes: int = 12
     horizon: int = 200
     step_size: float = 0.1
@@ -179,6 +188,7 @@ class EvolveConfig:
             (self.step_metric in deps.STEP_METRICS, f"step_metric must be one of {deps.STEP_METRICS}, got {self.step_metric!r}"),
             (self.jacobian in JACOBIAN_MODES, f"jacobian must be one of {JACOBIAN_MODES}, got {self.jacobian!r}"),
             (self.gate in GATES, f"gate must be one of {GATES}, got {self.gate!r}"),
+            (self.gate_robots in GATE_ROBOTS, f"gate_robots must be one of {GATE_ROBOTS}, got {self.gate_robots!r}"),
             (self.step > 0, f"the step must be > 0, got {self.step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
             (0 < self.range_shrink <= 1, f"range_shrink must lie in (0, 1], got {self.range_shrink}"),
@@ -197,10 +207,12 @@ class EvolveConfig:
     # Settings a resumed run must share with its checkpoint (the others may change, e.g. workers).
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
-                 "gate", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
+                 "gate", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
                  "hold_new_inputs")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
-    PREDATES = {"hold_new_inputs": False}
+    PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood"}
+    # Settings of step 1 only, which the methods that start at the goal never run.
+    PATH_ONLY = ("gate_robots",)
 
     def summary(self) -> dict:
         return {spec.name: getattr(self, spec.name) for spec in fields(self)}
@@ -346,7 +358,9 @@ class Evolution:
         # A setting a checkpoint predates ran as ``PREDATES`` says, or else at its default (``gate``).
         saved = {k: saved.get(k, EvolveConfig.PREDATES.get(k, getattr(EvolveConfig, k, None)))
                  for k in EvolveConfig.PATH_KEYS}
-        changed = [k for k in EvolveConfig.PATH_KEYS if saved[k] != now.get(k)]
+        starts_at_goal = now["method"] in ("finetune", "scratch")  # they never run step 1: its settings do not matter
+        changed = [k for k in EvolveConfig.PATH_KEYS
+                   if saved[k] != now.get(k) and not (starts_at_goal and k in EvolveConfig.PATH_ONLY)]
         if changed:
             raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
                              + ", ".join(f"{k} {saved.get(k)!r} -> {now.get(k)!r}" for k in changed))
@@ -409,26 +423,32 @@ class Evolution:
         """One batch of step 1; on success, steps 2-4 (see the module docstring)."""
         cfg, st = self.config, self.state
         alpha = np.asarray(st.alpha)
-        robots = self._neighbours(cfg.episodes, seed, stream=1)
-        self._hold_idle(_farthest(alpha, self.goal, st.sample_range))
+        drawn = self._neighbours(cfg.episodes, seed, stream=1)
+        on_alpha = cfg.gate_robots == "alpha"
         mean_gate = cfg.gate == "mean"
+        # Where the policy is judged. The task is deterministic, so on alpha itself the mean action's
+        # episodes would all be the same: eval_episodes of them say it.
+        robots = np.tile(alpha, (cfg.eval_episodes if mean_gate else cfg.episodes, 1)) if on_alpha else drawn
+        self._hold_idle(_farthest(alpha, self.goal, st.sample_range))
         episodes = self._sample(robots, seed, deterministic=mean_gate)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
         if not passes(success, cfg.success_threshold):
-            if mean_gate:  # the deterministic episodes decided; NPG learns from sampled ones on the same robots
-                episodes = self._sample(robots, seed + 3)
-                row["train_success"] = batch_summary(episodes)["success_rate"]
-            row.update(self._update(episodes, seed))
+            training = [] if mean_gate else list(episodes)  # deterministic episodes are never training data
+            if mean_gate or on_alpha:  # NPG learns from sampled episodes on the drawn robots
+                ahead = self._sample(drawn, seed + 3)
+                training += list(ahead)
+                row["train_success"] = batch_summary(ahead)["success_rate"]
+            row.update(self._update(training, seed))
             st.round_failed = st.round_failed or st.probing
             st.probing = False
             return row
         st.sample_range *= cfg.range_shrink
         jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
         if cfg.method == "deps" and (cfg.jacobian == "every-round" or st.round_failed or jacobian is None):
-            extra = self._neighbours(cfg.jacobian_samples - cfg.episodes, seed, stream=2)
+            extra = self._neighbours(cfg.jacobian_samples - len(robots), seed, stream=2)
             more = self._sample(extra, seed + 1, deterministic=mean_gate) if len(extra) else []
-            offsets = np.vstack([robots, extra]) - alpha
+            offsets = np.vstack([robots, extra]) - alpha  # the measurement's robots first (offset 0 on alpha)
             signal = np.array([float(ep.success) for ep in list(episodes) + list(more)])
             jacobian, _ = deps.fit_jacobian(offsets, signal)
             row["kind"] = "probe+jacobian" if st.probing else "train+jacobian"
