@@ -46,7 +46,7 @@ with its own rows in the results): the policy's mean action on the same 12
 robots decides, the policy as it is deployed, and the Jacobian's signal is
 deterministic too (72 episodes whose success varies with the robot alone, not
 with the action noise). A measurement that fails is followed by sampled episodes
-on the same robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
+on the drawn robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
 
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
