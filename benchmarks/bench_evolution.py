@@ -43,7 +43,9 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
               gate_robots: str = "neighbourhood") -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``), and
     ``gate_robots="alpha"`` (``on-alpha``), both not in older names."""
-    on_alpha = gate_robots == "alpha" and method in ("deps", "linear")
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
@@ -116,7 +118,9 @@ def row_folder(row: dict) -> Path:
 
 def _gate_robots(row: dict) -> str:
     """Where a path method's row judged its policy (rows before the setting: the neighbourhood)."""
-    if row["method"] not in ("deps", "linear"):
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    if row["method"] in STARTS_AT_GOAL:
         return ""
     return row.get("gate_robots") or "neighbourhood"
 
@@ -133,7 +137,7 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
 
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
-                                         bool(r.get("hold_new_inputs")), r["seed"], r["max_steps"]))
+                                         _gate_robots(r), bool(r.get("hold_new_inputs")), r["seed"], r["max_steps"]))
     write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
@@ -216,7 +220,7 @@ def report() -> None:
 
 
 def main() -> int:
-    from herd_robosuite.learning.evolve import config_from_preset, evolve, render_run
+    from herd_robosuite.learning.evolve import GATE_ROBOTS, config_from_preset, evolve, render_run
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
@@ -228,7 +232,7 @@ def main() -> int:
                         help="what passes the thresholds (herd evolve --gate; default: the preset's, sampled)")
     parser.add_argument("--seed", type=int, action="append", help="seeds (repeatable; default 0)")
     parser.add_argument("--max-steps", type=int, default=600_000)
-    parser.add_argument("--gate-robots", default=None, choices=("alpha", "neighbourhood"),
+    parser.add_argument("--gate-robots", default=None, choices=GATE_ROBOTS,
                         help="where a round's policy is judged (herd evolve --gate-robots; default alpha); "
                              "neighbourhood resumes the runs before the option, in their folders")
     parser.add_argument("--free-inputs", action="store_true",

@@ -74,7 +74,7 @@ def register(subparsers) -> None:
     ev.add_argument("--success-threshold", type=float, help="success q that passes a robot (Table 3: 0.667)")
     ev.add_argument("--goal-success", type=float, help="success required on the target robot (default 0.8)")
     ev.add_argument("--gate", choices=GATES,
-                    help="what must reach the thresholds: sampled (the training batch's success, default) or "
+                    help="what must reach the thresholds: sampled (sampled episodes' success, default) or "
                          "mean (the policy's mean action on the same robots, the policy as deployed)")
     ev.add_argument("--gate-robots", choices=GATE_ROBOTS,
                     help="where a round's policy is judged: alpha (the robot itself, default) or neighbourhood "

@@ -97,6 +97,7 @@ from herd_robosuite.learning.serialization import read_tensors, write_json, writ
 from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, npg_step, restore_learner
 
 METHODS = ("deps", "linear", "finetune", "scratch")
+STARTS_AT_GOAL = ("finetune", "scratch")  # the baselines: no path, only step 5 on the target robot
 JACOBIAN_MODES = ("every-round", "on-failure")
 GATES = ("sampled", "mean")
 GATE_ROBOTS = ("alpha", "neighbourhood")
@@ -335,7 +336,7 @@ class Evolution:
 
             self.curriculum = ReverseCurriculum(n_states=self.n_frames, seed=cfg.seed,
                                                 **curriculum_settings("reverse", self.n_frames))
-        start_at_goal = cfg.method in ("finetune", "scratch")
+        start_at_goal = cfg.method in STARTS_AT_GOAL
         self.state = EvolveState(phase="goal" if start_at_goal else "path",
                                  alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
                                  sample_range=cfg.sample_range)
@@ -358,7 +359,7 @@ class Evolution:
         # A setting a checkpoint predates ran as ``PREDATES`` says, or else at its default (``gate``).
         saved = {k: saved.get(k, EvolveConfig.PREDATES.get(k, getattr(EvolveConfig, k, None)))
                  for k in EvolveConfig.PATH_KEYS}
-        starts_at_goal = now["method"] in ("finetune", "scratch")  # they never run step 1: its settings do not matter
+        starts_at_goal = now["method"] in STARTS_AT_GOAL  # they never run step 1: its settings do not matter
         changed = [k for k in EvolveConfig.PATH_KEYS
                    if saved[k] != now.get(k) and not (starts_at_goal and k in EvolveConfig.PATH_ONLY)]
         if changed:
@@ -387,7 +388,7 @@ class Evolution:
         parts = self.layout_env.idle_parts(alpha_far)
         if parts and self.state.batch == 0:
             parts.neutralise(self.policy)  # a no-op for the shipped experts, which are neutral
-        if self.config.hold_new_inputs and self.config.method != "scratch":
+        if self.config.hold_new_inputs:  # never for scratch (EvolveConfig)
             on_hand = self.layout_env.idle_parts(np.zeros_like(self.goal)).observations
             parts = IdleParts(parts.actions if parts else (), tuple(set(on_hand) | set(parts.observations if parts else ())))
         self.npg.parameter_mask = parts.parameter_mask(self.policy) if parts else None
