@@ -29,26 +29,29 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "hold_new_inputs", "max_steps", "status", "steps",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range", "hold_new_inputs", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "command")
 
 
 DEFAULT_CAP = 600_000
+DEFAULT_RANGE = 0.1  # EvolveConfig's sample range; other values name their folders (``r0.03``)
 CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped run
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
-              gate_robots: str = "neighbourhood") -> str:
-    """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``), and
-    ``gate_robots="alpha"`` (``on-alpha``), both not in older names."""
+              gate_robots: str = "neighbourhood", sample_range: float = DEFAULT_RANGE) -> str:
+    """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
+    ``gate_robots="alpha"`` (``on-alpha``) and a sample range other than 0.1 (``r0.03``), none of
+    them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
+             + ([f"r{sample_range:g}"] if sample_range != DEFAULT_RANGE and method not in STARTS_AT_GOAL else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -103,6 +106,12 @@ def _path_success_cell(run_dir: Path) -> str:
     return "" if found is None else f"{found[0]:.2f} ({found[1]})"
 
 
+def _range_cell(row: dict) -> str:
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    return "n/a" if row["method"] in STARTS_AT_GOAL else f"{_sample_range(row):g}"
+
+
 def _new_inputs(row: dict) -> str:
     if row["method"] == "scratch":
         return "n/a"  # a fresh policy: every input is new to it
@@ -113,7 +122,8 @@ def row_folder(row: dict) -> Path:
     """The run folder of a finished row."""
     return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
-                            held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row))
+                            held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
+                            sample_range=_sample_range(row))
 
 
 def _gate_robots(row: dict) -> str:
@@ -123,6 +133,11 @@ def _gate_robots(row: dict) -> str:
     if row["method"] in STARTS_AT_GOAL:
         return ""
     return row.get("gate_robots") or "neighbourhood"
+
+
+def _sample_range(row: dict) -> float:
+    """A row's starting sample range (rows before the column: the default, 0.1)."""
+    return row.get("sample_range") or DEFAULT_RANGE
 
 
 def parse_cell(text: str) -> tuple[str, str, str | None]:
@@ -137,7 +152,8 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
 
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
-                                         _gate_robots(r), bool(r.get("hold_new_inputs")), r["seed"], r["max_steps"]))
+                                         _gate_robots(r), _sample_range(r), bool(r.get("hold_new_inputs")), r["seed"],
+                                         r["max_steps"]))
     write_json(RESULTS / "evolution.json", rows)
     lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
@@ -148,16 +164,17 @@ def write_tables(rows: list[dict]) -> None:
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
-             "`--gate-robots`). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
+             "`--gate-robots`). `r`: the sample range a run starts with, per parameter (`--sample-range`; n/a for "
+             "the methods that start at the goal). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | judged on | new inputs | seed | cap | status | "
+             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | seed | cap | status | "
              "steps | wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
-                     f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_new_inputs(r)} | "
+                     f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_path_success_cell(row_folder(r))} | "
@@ -235,6 +252,8 @@ def main() -> int:
     parser.add_argument("--gate-robots", default=None, choices=GATE_ROBOTS,
                         help="where a round's policy is judged (herd evolve --gate-robots; default alpha); "
                              "neighbourhood resumes the runs before the option, in their folders")
+    parser.add_argument("--sample-range", type=float, default=None,
+                        help="how far ahead robots are drawn, per parameter (herd evolve --sample-range; default 0.1)")
     parser.add_argument("--free-inputs", action="store_true",
                         help="train the carried policy's weights on the inputs idle on the hand too (herd evolve "
                              "--no-hold-new-inputs), as the runs before hold_new_inputs did; their folders")
@@ -252,11 +271,12 @@ def main() -> int:
             config = config_from_preset(args.preset, target=target, method=method, seed=seed,
                                         jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
                                         hold_new_inputs=False if args.free_inputs else None,
-                                        gate_robots=args.gate_robots,
+                                        gate_robots=args.gate_robots, sample_range=args.sample_range,
                                         workers=args.workers, progress=True, run_dir="unused")
             name_of = lambda cap: cell_name(target, method, jacobian if method == "deps" else None,  # noqa: E731
                                             args.preset, seed, config.step_metric, config.gate, cap,
-                                            held=config.hold_new_inputs, gate_robots=config.gate_robots)
+                                            held=config.hold_new_inputs, gate_robots=config.gate_robots,
+                                            sample_range=config.sample_range)
             run_dir = RUNS / name_of(args.max_steps)
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -272,14 +292,15 @@ def main() -> int:
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
                        + (f" --gate {args.gate}" if args.gate else "")
                        + (" --no-hold-new-inputs" if args.free_inputs else "")
-                       + (f" --gate-robots {args.gate_robots}" if args.gate_robots else ""))
+                       + (f" --gate-robots {args.gate_robots}" if args.gate_robots else "")
+                       + (f" --sample-range {args.sample_range:g}" if args.sample_range is not None else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
             same = lambda r: (all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
                                                               "step_metric", "gate", "max_steps"))
                               and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
-                              and _gate_robots(r) == _gate_robots(row))
+                              and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -46,3 +46,27 @@ def test_every_committed_row_names_its_committed_run_folder():
     for row in rows:
         folder = bench_evolution.row_folder(row)
         assert (folder / "evolution.safetensors").exists(), f"row {row['command']!r}: no run in {folder}"
+
+
+def test_every_committed_run_folder_is_named_by_its_own_settings():
+    """A checkpoint's settings name its folder, so the bench resumes each cell where it was left."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.learning.serialization import read_tensors
+
+    checkpoints = sorted(bench_evolution.RUNS.glob("*/evolution.safetensors"))
+    assert checkpoints, "no committed runs"
+    for checkpoint in checkpoints:
+        cfg = {**EvolveConfig.PREDATES, **read_tensors(checkpoint, kind="evolution-checkpoint")[1]["config"]}
+        name = bench_evolution.cell_name(
+            cfg["target"], cfg["method"], cfg["jacobian"] if cfg["method"] == "deps" else None, cfg["preset"],
+            cfg["seed"], cfg["step_metric"], cfg.get("gate", "sampled"), cfg["max_steps"],
+            held=cfg["hold_new_inputs"], gate_robots=cfg["gate_robots"], sample_range=cfg["sample_range"])
+        assert name == checkpoint.parent.name
+
+
+def test_a_sample_range_other_than_the_default_names_the_folder():
+    name = lambda method, r: bench_evolution.cell_name("sawyer", method, None, "fast", 0, "linf",  # noqa: E731
+                                                      held=True, gate_robots="alpha", sample_range=r)
+    assert name("linear", 0.1) == "sawyer-linear-fast-linf-on-alpha-held-seed0"
+    assert name("linear", 0.03) == "sawyer-linear-fast-linf-on-alpha-held-r0.03-seed0"
+    assert name("finetune", 0.03) == "sawyer-finetune-fast-linf-held-seed0"  # starts at the goal: no range

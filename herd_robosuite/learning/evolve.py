@@ -566,7 +566,8 @@ class Evolution:
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
-            "gate": cfg.gate, "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
+            "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
+            "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
