@@ -35,23 +35,23 @@ ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "ga
 
 
 DEFAULT_CAP = 600_000
-DEFAULT_RANGE = 0.1  # EvolveConfig's sample range; other values name their folders (``r0.03``)
+UNNAMED_RANGE = 0.1  # the sample range of every run before the option: their folders and rows do not name it
 CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped run
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
-              gate_robots: str = "neighbourhood", sample_range: float = DEFAULT_RANGE) -> str:
+              gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
-    ``gate_robots="alpha"`` (``on-alpha``) and a sample range other than 0.1 (``r0.03``), none of
-    them in older names."""
+    ``gate_robots="alpha"`` (``on-alpha``) and a sample range other than 0.1 (``r0.03``, as every
+    run since 0.03 became the default), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
-             + ([f"r{sample_range:g}"] if sample_range != DEFAULT_RANGE and method not in STARTS_AT_GOAL else [])
+             + ([f"r{sample_range:g}"] if sample_range != UNNAMED_RANGE and method not in STARTS_AT_GOAL else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -136,8 +136,8 @@ def _gate_robots(row: dict) -> str:
 
 
 def _sample_range(row: dict) -> float:
-    """A row's starting sample range (rows before the column: the default, 0.1)."""
-    return row.get("sample_range") or DEFAULT_RANGE
+    """A row's starting sample range (rows before the column: 0.1)."""
+    return row.get("sample_range") or UNNAMED_RANGE
 
 
 def parse_cell(text: str) -> tuple[str, str, str | None]:
@@ -237,7 +237,7 @@ def report() -> None:
 
 
 def main() -> int:
-    from herd_robosuite.learning.evolve import GATE_ROBOTS, config_from_preset, evolve, render_run
+    from herd_robosuite.learning.evolve import GATE_ROBOTS, STARTS_AT_GOAL, config_from_preset, evolve, render_run
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
@@ -253,7 +253,8 @@ def main() -> int:
                         help="where a round's policy is judged (herd evolve --gate-robots; default alpha); "
                              "neighbourhood resumes the runs before the option, in their folders")
     parser.add_argument("--sample-range", type=float, default=None,
-                        help="how far ahead robots are drawn, per parameter (herd evolve --sample-range; default 0.1)")
+                        help="how far ahead robots are drawn at the start, per parameter (herd evolve --sample-range; "
+                             "default 0.03); 0.1 resumes the runs before the option, in their folders")
     parser.add_argument("--free-inputs", action="store_true",
                         help="train the carried policy's weights on the inputs idle on the hand too (herd evolve "
                              "--no-hold-new-inputs), as the runs before hold_new_inputs did; their folders")
@@ -292,8 +293,8 @@ def main() -> int:
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
                        + (f" --gate {args.gate}" if args.gate else "")
                        + (" --no-hold-new-inputs" if args.free_inputs else "")
-                       + (f" --gate-robots {args.gate_robots}" if args.gate_robots else "")
-                       + (f" --sample-range {args.sample_range:g}" if args.sample_range is not None else ""))
+                       + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
+                          if method not in STARTS_AT_GOAL else ""))  # explicit: defaults change, rows must not
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))

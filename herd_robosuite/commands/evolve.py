@@ -69,7 +69,8 @@ def register(subparsers) -> None:
     ev.add_argument("--jacobian", choices=JACOBIAN_MODES,
                     help="every-round (default) or on-failure: only in rounds whose probe of the new robot failed")
     ev.add_argument("--direction-weight", type=float, help="weight lambda of the straight line (Table 3: 1.0)")
-    ev.add_argument("--sample-range", type=float, help="how far ahead robots are drawn, per parameter (default 0.1)")
+    ev.add_argument("--sample-range", type=float, help="how far ahead robots are drawn at the start, per parameter "
+                    "(default 0.03, one linf step; the runs before the default changed used 0.1)")
     ev.add_argument("--range-shrink", type=float, help="sample range factor per passing batch (Table 3: 0.995)")
     ev.add_argument("--success-threshold", type=float, help="success q that passes a robot (Table 3: 0.667)")
     ev.add_argument("--goal-success", type=float, help="success required on the target robot (default 0.8)")

@@ -10,8 +10,9 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    3's two thirds: 8 of 12 episodes; rates are compared to three decimals) the
    round's policy optimisation is over and ``r`` shrinks by ``range_shrink``
    (0.995). Otherwise ``episodes`` more episodes run on robots drawn ahead of
-   ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.deps.neighbours`),
-   and one NPG step is taken on both sets (the robot itself is the neighbourhood's
+   ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.deps.neighbours`;
+   ``r`` starts at 0.03 per parameter, Table 3's xi: with ``linf`` steps the drawn
+   robots lie between ``alpha`` and the next robot), and one NPG step is taken on both sets (the robot itself is the neighbourhood's
    nearest point, so its episodes are training data too, paid once); then the
    robot is measured again. The first measurement of a round is the probe of the
    new robot; a policy that passes it is not updated. With
@@ -126,7 +127,10 @@ class EvolveConfig:
     :param jacobian_samples: n, robots per Jacobian (Table 3: 72).
     :param jacobian: ``"every-round"`` or ``"on-failure"`` (only after a failed probe).
     :param direction_weight: lam, the weight of the straight line (Table 3: 1.0).
-    :param sample_range: r at the start: how far ahead (per coordinate) robots are drawn.
+    :param sample_range: r at the start: how far ahead (per coordinate) robots are drawn. HERD
+        gives no value; 0.03 (xi, one ``linf`` step) is the default. At 0.1, the value of every run
+        before the change, robots drawn three linf steps ahead mostly failed, so NPG learned mostly
+        from failures (README, Evolution).
     :param range_shrink: lam_1 (Table 3: 0.995), r's factor per batch that reaches ``success_threshold``.
     :param success_threshold: q (Table 3: 0.667).
     :param goal_success: success required on the target robot (0.8).
@@ -162,7 +166,7 @@ class EvolveConfig:
     jacobian_samples: int = 72
     jacobian: str = "every-round"
     direction_weight: float = 1.0
-    sample_range: float = 0.1
+    sample_range: float = 0.03
     range_shrink: float = 0.995
     success_threshold: float = 0.667
     goal_success: float = 0.8
@@ -213,7 +217,7 @@ class EvolveConfig:
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
     PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood"}
     # Settings of step 1 only, which the methods that start at the goal never run.
-    PATH_ONLY = ("gate_robots",)
+    PATH_ONLY = ("gate_robots", "sample_range")
 
     def summary(self) -> dict:
         return {spec.name: getattr(self, spec.name) for spec in fields(self)}
