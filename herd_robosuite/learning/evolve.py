@@ -11,8 +11,9 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    round's policy optimisation is over and ``r`` shrinks by ``range_shrink``
    (0.995). Otherwise ``episodes`` more episodes run on robots drawn ahead of
    ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.deps.neighbours`;
-   ``r`` starts at 0.03 per parameter, Table 3's xi: with ``linf`` steps the drawn
-   robots lie between ``alpha`` and the next robot), and one NPG step is taken on both sets (the robot itself is the neighbourhood's
+   ``r`` starts at 0.03 per parameter, one ``linf`` step of Table 3's xi, so the
+   drawn robots lie between ``alpha`` and the next robot), and one NPG step is
+   taken on both sets (the robot itself is the neighbourhood's
    nearest point, so its episodes are training data too, paid once); then the
    robot is measured again. The first measurement of a round is the probe of the
    new robot; a policy that passes it is not updated. With
