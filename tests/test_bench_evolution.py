@@ -56,12 +56,8 @@ def test_every_committed_run_folder_is_named_by_its_own_settings():
     checkpoints = sorted(bench_evolution.RUNS.glob("*/evolution.safetensors"))
     assert checkpoints, "no committed runs"
     for checkpoint in checkpoints:
-        cfg = {**EvolveConfig.PREDATES, **read_tensors(checkpoint, kind="evolution-checkpoint")[1]["config"]}
-        name = bench_evolution.cell_name(
-            cfg["target"], cfg["method"], cfg["jacobian"] if cfg["method"] == "deps" else None, cfg["preset"],
-            cfg["seed"], cfg["step_metric"], cfg.get("gate", "sampled"), cfg["max_steps"],
-            held=cfg["hold_new_inputs"], gate_robots=cfg["gate_robots"], sample_range=cfg["sample_range"])
-        assert name == checkpoint.parent.name
+        settings = {**EvolveConfig.PREDATES, **read_tensors(checkpoint, kind="evolution-checkpoint")[1]["config"]}
+        assert bench_evolution.row_folder(settings) == checkpoint.parent  # a row holds the same settings
 
 
 def test_a_sample_range_other_than_the_default_names_the_folder():
