@@ -106,6 +106,20 @@ def _path_success_cell(run_dir: Path) -> str:
     return "" if found is None else f"{found[0]:.2f} ({found[1]})"
 
 
+def _alpha_cell(run_dir: Path) -> str:
+    """Where a run's robot stands, as its checkpoint says: alpha's mean, and its range where it is not one value."""
+    import numpy as np
+
+    from herd_robosuite.learning.serialization import read_tensors
+
+    checkpoint = run_dir / "evolution.safetensors"
+    if not checkpoint.exists():
+        return ""
+    alpha = np.asarray(read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["alpha"])
+    low, mean, high = alpha.min(), alpha.mean(), alpha.max()
+    return f"{mean:.3f}" if high - low < 5e-4 else f"{mean:.3f} ({low:.3f}-{high:.3f})"
+
+
 def _range_cell(row: dict) -> str:
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
@@ -165,19 +179,20 @@ def write_tables(rows: list[dict]) -> None:
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
              "`--gate-robots`). `r`: the sample range a run starts with, per parameter (`--sample-range`; n/a for "
-             "the methods that start at the goal). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
+             "the methods that start at the goal). `alpha reached`: the robot a run ended on, the mean of its D "
+             "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
              "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | seed | cap | status | "
-             "steps | wall (min) | rounds | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
-                     f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_path_success_cell(row_folder(r))} | "
+                     f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_alpha_cell(row_folder(r))} | {_path_success_cell(row_folder(r))} | "
                      f"{r['success_target']} | {r['success_stock']} | {r['overhead_fraction']} |")
     lines += ["", "Commands: each row's `command` in evolution.json. A row marked continued resumed the same cell's "
               "run capped under a smaller cap (its `continues`), so its steps and wall time include that run's."]
