@@ -226,6 +226,41 @@ def in_progress() -> list[dict]:
     return out
 
 
+def path_runs() -> dict[str, dict[str, Path]]:
+    """target -> {label: run folder} of every run that has walked a path, each cell's latest folder only
+    (a folder continued under a larger cap is a prefix of its continuation)."""
+    folders = [f for f in sorted(RUNS.iterdir()) if (f / "path.csv").exists()]
+    continued = {json.loads((f / CONTINUED).read_text())["continues"] for f in folders if (f / CONTINUED).exists()}
+    runs: dict[str, dict[str, Path]] = {}
+    for folder in folders:
+        with open(folder / "path.csv") as handle:
+            rounds = sum(1 for _ in handle) - 1
+        if folder.name not in continued and rounds > 1:  # finetune and scratch have the goal as their one row
+            target, label = folder.name.split("-", 1)
+            runs.setdefault(target, {})[label] = folder
+    return runs
+
+
+def plot_paths() -> list[Path]:
+    """``evolution_paths_<target>.png``: mean alpha against steps for every run of :func:`path_runs`,
+    with where its checkpoint stands now (x)."""
+    import numpy as np
+
+    from herd_robosuite.learning.evolve_figures import plot_runs
+    from herd_robosuite.learning.serialization import read_tensors
+
+    written = []
+    for target, runs in path_runs().items():
+        ends = {}
+        for label, folder in runs.items():
+            state = read_tensors(folder / "evolution.safetensors", kind="evolution-checkpoint")[1]["state"]
+            ends[label] = (state["steps"], float(np.mean(state["alpha"])))
+        written.append(plot_runs({label: folder / "path.csv" for label, folder in runs.items()},
+                                 RESULTS / f"evolution_paths_{target}.png", ends=ends,
+                                 title=f"hand -> {target}: how far each run got (benchmarks/results/evolution.md)"))
+    return written
+
+
 def report() -> None:
     """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``,
     and redraw their figures (a killed run's are the last it drew)."""
@@ -238,7 +273,10 @@ def report() -> None:
     write_json(RESULTS / "evolution_in_progress.json", rows)
     finished = json.loads((RESULTS / "evolution.json").read_text()) if (RESULTS / "evolution.json").exists() else []
     write_tables(finished)
-    lines = ["", "## In progress (resumable; the checkpoints are committed)", "",
+    figures = plot_paths()
+    lines = ["", "How far each run got, mean alpha against steps (its last round, then dotted to where its "
+             "checkpoint stands):", ""] + [f"![{f.stem}]({f.name})" for f in figures]
+    lines += ["", "## In progress (resumable; the checkpoints are committed)", "",
              "| run | rounds | NPG updates | steps | wall (min) | path batches | distance to alpha = 1 | "
              "alpha min / mean / max |",
              "|---|---|---|---|---|---|---|---|"]

@@ -66,3 +66,15 @@ def test_a_sample_range_other_than_the_default_names_the_folder():
     assert name("linear", 0.1) == "sawyer-linear-fast-linf-on-alpha-held-seed0"
     assert name("linear", 0.03) == "sawyer-linear-fast-linf-on-alpha-held-r0.03-seed0"
     assert name("finetune", 0.03) == "sawyer-finetune-fast-linf-held-seed0"  # starts at the goal: no range
+
+
+def test_the_path_figure_draws_each_cells_latest_folder_once():
+    runs = bench_evolution.path_runs()
+    drawn = {folder.name for by_label in runs.values() for folder in by_label.values()}
+    for folder in bench_evolution.RUNS.iterdir():
+        if (folder / bench_evolution.CONTINUED).exists():
+            continues = json.loads((folder / bench_evolution.CONTINUED).read_text())["continues"]
+            assert continues not in drawn  # its rounds are the first rounds of ``folder``
+    assert "sawyer-linear-default-l2-on-alpha-held-r0.03-seed0" not in drawn  # continued under 1,200,000
+    assert "sawyer-finetune-fast-linf-seed0" not in drawn  # starts at the goal: no path to draw
+    assert "sawyer-linear-fast-linf-on-alpha-held-r0.03-seed0" in drawn

@@ -82,3 +82,42 @@ def plot_progress(csv_path, out, title: str = "") -> Path:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def plot_runs(paths: dict, out, title: str = "", ends: dict | None = None) -> Path:
+    """Mean alpha against simulation steps for several runs, one line each: how far each got for what it paid.
+
+    :param paths: label -> a run's ``path.csv`` (one row per round, written when the round starts: its
+        steps, then alpha's D values).
+    :param ends: label -> (steps, mean alpha) where the run stands now, drawn dotted from its last round,
+        so a run that stalled shows the steps it spent without moving.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from herd_robosuite.learning.logging_utils import read_csv
+
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    for label, csv_path in paths.items():
+        rows = read_csv(csv_path)
+        names = [name for name in rows[0] if name not in ("round", "success", "steps", "wall_s", "failed_probe")]
+        steps = np.array([float(r["steps"]) for r in rows])
+        alpha = np.array([[float(r[name]) for name in names] for r in rows]).mean(axis=1)
+        line, = ax.plot(steps, alpha, lw=1.4, label=label)
+        if ends and label in ends:
+            end_steps, end_alpha = ends[label]
+            ax.plot([steps[-1], end_steps], [alpha[-1], end_alpha], ":", color=line.get_color(), lw=1.4)
+            ax.plot([end_steps], [end_alpha], "x", color=line.get_color())
+    ax.set_xlabel("simulation steps (everything counted)")
+    ax.set_ylabel("alpha (mean of the D parameters)")
+    ax.set_ylim(-0.02, 1.02)
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.legend(fontsize=7)
+    ax.set_title(title)
+    fig.tight_layout()
+    out = Path(out)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
