@@ -29,8 +29,9 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range", "hold_new_inputs", "max_steps", "status", "steps",
-            "wall_s", "rounds", "npg_updates", "success_target", "success_stock", "overhead_fraction",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range",
+            "hold_new_inputs", "collapse_patience", "max_steps", "status", "steps",
+            "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "command")
 
 
@@ -41,10 +42,11 @@ CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
-              gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE) -> str:
+              gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
-    ``gate_robots="alpha"`` (``on-alpha``) and a sample range other than 0.1 (``r0.03``, as every
-    run since 0.03 became the default), none of them in older names."""
+    ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
+    run since 0.03 became the default) and a collapsed policy put back (``restore3``), none of them
+    in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
@@ -52,17 +54,21 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
              + ([f"r{sample_range:g}"] if sample_range != UNNAMED_RANGE and method not in STARTS_AT_GOAL else [])
+             + ([f"restore{collapse_patience}"] if collapse_patience and method not in STARTS_AT_GOAL else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
 
-def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> None:
+def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: tuple = ()) -> None:
     """A new run under a larger cap starts from the same cell's run capped under a smaller one, if any.
 
     ``uncapped_name`` is the cell's name under the default cap. The capped run's folder is copied,
     never changed, so its row stays as it was; the copy then resumes (``evolve`` goes on from a
     capped checkpoint when the cap is larger). The copy's ``continued.json`` names the run it
-    continues, for this call and every later resume.
+    continues, for this call and every later resume. ``before``: (uncapped name, collapse patience)
+    of the same cell without the policy restore, whose capped runs it may continue as well where
+    the restore would never have acted on them (:func:`would_have_restored`): until it acts the two
+    are the same run.
     """
     import re
     import shutil
@@ -71,18 +77,41 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int) -> None:
 
     if run_dir.exists():
         return
-    stem, seed = uncapped_name.rsplit("-seed", 1)
-    sources = {DEFAULT_CAP: RUNS / uncapped_name}
-    for folder in RUNS.glob(f"{stem}-cap*k-seed{seed}"):
-        match = re.fullmatch(rf"{re.escape(stem)}-cap(\d+)k-seed{seed}", folder.name)
-        if match:
-            sources[int(match.group(1)) * 1000] = folder
-    for cap in sorted((c for c in sources if c < max_steps), reverse=True):
-        checkpoint = sources[cap] / "evolution.safetensors"
-        if checkpoint.exists() and read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] == "capped":
-            shutil.copytree(sources[cap], run_dir)
-            write_json(run_dir / CONTINUED, {"continues": sources[cap].name, "cap": cap})
-            return
+    sources = []  # (cap, folder), own cell first
+    for name, patience in [(uncapped_name, None)] + ([before] if before else []):
+        stem, seed = name.rsplit("-seed", 1)
+        found = {DEFAULT_CAP: RUNS / name}
+        for folder in RUNS.glob(f"{stem}-cap*k-seed{seed}"):
+            match = re.fullmatch(rf"{re.escape(stem)}-cap(\d+)k-seed{seed}", folder.name)
+            if match:
+                found[int(match.group(1)) * 1000] = folder
+        sources += [(cap, folder, patience) for cap, folder in sorted(found.items(), reverse=True) if cap < max_steps]
+    for cap, folder, patience in sources:
+        checkpoint = folder / "evolution.safetensors"
+        if not checkpoint.exists() or read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] != "capped":
+            continue
+        if patience is not None and would_have_restored(folder, patience):
+            continue
+        shutil.copytree(folder, run_dir)
+        write_json(run_dir / CONTINUED, {"continues": folder.name, "cap": cap})
+        return
+
+
+def would_have_restored(run_dir: Path, patience: int) -> bool:
+    """Whether a run without the policy restore had ``patience`` path batches in a row with no success on
+    alpha nor ahead, in a round where a measurement had succeeded before them (``evolve``'s rule)."""
+    with open(run_dir / "progress.csv", newline="") as handle:
+        rows = [r for r in csv.DictReader(handle) if r["phase"] == "path"]
+    best, barren, at_round = 0.0, 0, None
+    for r in rows:
+        if r["round"] != at_round:
+            best, barren, at_round = 0.0, 0, r["round"]
+        success = float(r["success_rate"])
+        barren = barren + 1 if success == 0 and float(r["train_success"] or 0) == 0 else 0
+        if barren >= patience and best > 0:
+            return True
+        best = max(best, success)
+    return False
 
 
 def path_success(run_dir: Path) -> tuple[float, int] | None:
@@ -126,6 +155,15 @@ def _range_cell(row: dict) -> str:
     return "n/a" if row["method"] in STARTS_AT_GOAL else f"{_sample_range(row):g}"
 
 
+def _restore_cell(row: dict) -> str:
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    if row["method"] in STARTS_AT_GOAL:
+        return "n/a"
+    patience = _collapse_patience(row)
+    return f"{patience} ({row.get('restores') or 0} put back)" if patience else "off"
+
+
 def _new_inputs(row: dict) -> str:
     if row["method"] == "scratch":
         return "n/a"  # a fresh policy: every input is new to it
@@ -137,7 +175,7 @@ def row_folder(row: dict) -> Path:
     return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
-                            sample_range=_sample_range(row))
+                            sample_range=_sample_range(row), collapse_patience=_collapse_patience(row))
 
 
 def _gate_robots(row: dict) -> str:
@@ -147,6 +185,14 @@ def _gate_robots(row: dict) -> str:
     if row["method"] in STARTS_AT_GOAL:
         return ""
     return row.get("gate_robots") or "neighbourhood"
+
+
+def _collapse_patience(row: dict) -> int:
+    """A path method's ``collapse_patience`` (rows before the setting: 0, never); 0 for the methods that
+    start at the goal, where it never acts."""
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    return 0 if row["method"] in STARTS_AT_GOAL else row.get("collapse_patience") or 0
 
 
 def _sample_range(row: dict) -> float:
@@ -179,17 +225,19 @@ def write_tables(rows: list[dict]) -> None:
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
              "`--gate-robots`). `r`: the sample range a run starts with, per parameter (`--sample-range`; n/a for "
-             "the methods that start at the goal). `alpha reached`: the robot a run ended on, the mean of its D "
+             "the methods that start at the goal). `restore`: after how many batches without a success a collapsed "
+             "policy is put back (`--collapse-patience`; off for every row before it). `alpha reached`: the robot a run ended on, the mean of its D "
              "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | seed | cap | status | "
-             "steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | seed | cap | "
+             "status | steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
+                     f"{_restore_cell(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_alpha_cell(row_folder(r))} | {_path_success_cell(row_folder(r))} | "
@@ -311,6 +359,9 @@ def main() -> int:
     parser.add_argument("--free-inputs", action="store_true",
                         help="train the carried policy's weights on the inputs idle on the hand too (herd evolve "
                              "--no-hold-new-inputs), as the runs before hold_new_inputs did; their folders")
+    parser.add_argument("--collapse-patience", type=int, default=None,
+                        help="batches without a success after which a collapsed policy is put back (herd evolve "
+                             "--collapse-patience; default 3); 0 resumes the runs before the option, in their folders")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     if args.report:
@@ -326,13 +377,16 @@ def main() -> int:
                                         jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
                                         hold_new_inputs=False if args.free_inputs else None,
                                         gate_robots=args.gate_robots, sample_range=args.sample_range,
+                                        collapse_patience=args.collapse_patience,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap: cell_name(target, method, jacobian if method == "deps" else None,  # noqa: E731
-                                            args.preset, seed, config.step_metric, config.gate, cap,
-                                            held=config.hold_new_inputs, gate_robots=config.gate_robots,
-                                            sample_range=config.sample_range)
+            name_of = lambda cap, patience=config.collapse_patience: cell_name(  # noqa: E731
+                target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
+                config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
+                sample_range=config.sample_range, collapse_patience=patience)
             run_dir = RUNS / name_of(args.max_steps)
-            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps)
+            before = ((name_of(DEFAULT_CAP, 0), config.collapse_patience)
+                      if config.collapse_patience and method not in STARTS_AT_GOAL else ())
+            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
@@ -347,6 +401,7 @@ def main() -> int:
                        + (f" --gate {args.gate}" if args.gate else "")
                        + (" --no-hold-new-inputs" if args.free_inputs else "")
                        + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
+                          f" --collapse-patience {config.collapse_patience}"
                           if method not in STARTS_AT_GOAL else ""))  # explicit: defaults change, rows must not
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
@@ -354,7 +409,8 @@ def main() -> int:
             same = lambda r: (all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
                                                               "step_metric", "gate", "max_steps"))
                               and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
-                              and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row))
+                              and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row)
+                              and _collapse_patience(r) == _collapse_patience(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

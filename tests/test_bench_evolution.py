@@ -78,3 +78,28 @@ def test_the_path_figure_draws_each_cells_latest_folder_once():
     assert "sawyer-linear-default-l2-on-alpha-held-r0.03-seed0" not in drawn  # continued under 1,200,000
     assert "sawyer-finetune-fast-linf-seed0" not in drawn  # starts at the goal: no path to draw
     assert "sawyer-linear-fast-linf-on-alpha-held-r0.03-seed0" in drawn
+
+
+def test_a_run_without_the_restore_is_continued_only_where_the_restore_would_not_have_acted(tmp_path):
+    _write_progress(tmp_path, [
+        {"kind": "probe", "phase": "path", "round": 0, "success_rate": 0.25, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 0, "success_rate": 0.0, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 0, "success_rate": 0.0, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 0, "success_rate": 0.75},
+        # a new robot the policy never succeeded on: nothing better to put back
+        {"kind": "probe", "phase": "path", "round": 1, "success_rate": 0.0, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 1, "success_rate": 0.0, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 1, "success_rate": 0.0, "train_success": 0.0},
+        {"kind": "train", "phase": "path", "round": 1, "success_rate": 0.0, "train_success": 0.08},
+    ])
+    assert bench_evolution.would_have_restored(tmp_path, patience=2)
+    assert not bench_evolution.would_have_restored(tmp_path, patience=3)
+
+
+def test_the_restore_names_the_folders_of_the_path_methods():
+    name = lambda method, patience: bench_evolution.cell_name("sawyer", method, None, "default", 0, "l2",  # noqa: E731
+                                                             held=True, gate_robots="alpha", sample_range=0.03,
+                                                             collapse_patience=patience)
+    assert name("linear", 0) == "sawyer-linear-default-l2-on-alpha-held-r0.03-seed0"
+    assert name("linear", 3) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-seed0"
+    assert name("finetune", 3) == "sawyer-finetune-default-l2-held-seed0"  # starts at the goal: it never acts

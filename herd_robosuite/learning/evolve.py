@@ -41,6 +41,17 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    deterministic policy is evaluated there (``eval_episodes``), and the run ends
    only when that evaluation reaches 0.8 too. It is never taken from an earlier probe.
 
+**A policy that collapses is restored** (``collapse_patience``, 3). One NPG step on a
+12-episode batch can undo a policy: on the way to the Sawyer at alpha 0.88 the probe
+scored 0.25, and after the first step every episode on alpha and ahead of it scored
+0 with return 0, for 30 batches, where a 0/1 reward leaves NPG nothing to follow.
+Within a round the best-measured policy (its value baseline and optimiser with it)
+is kept; after ``collapse_patience`` batches in a row with no success on alpha and
+none ahead, while that policy had succeeded there, it is put back instead of taking
+another step (a ``restore`` batch). The next steps draw other episodes, so they do
+not repeat the step that failed. Nothing changes until it acts, so a resumed run may
+switch it; a checkpoint without a kept policy keeps the next one it measures.
+
 **What passes a threshold** (``gate``). ``sampled`` (the default): the success
 of sampled episodes, actions drawn from the policy's Gaussian. Those are
 episodes NPG can learn from, so nothing is paid twice. ``mean`` (an option
@@ -140,6 +151,9 @@ class EvolveConfig:
     :param gate_robots: where step 1 measures the policy: ``"alpha"`` (the robot itself, HERD's
         "success rate on alpha") or ``"neighbourhood"`` (the training batch's robots drawn ahead of it,
         as every run before this option did; module docstring).
+    :param collapse_patience: batches in a row without a success on alpha and ahead of it, in a
+        round whose best-measured policy succeeded there, after which that policy is put back
+        (module docstring; 0: never).
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
@@ -173,6 +187,7 @@ class EvolveConfig:
     goal_success: float = 0.8
     gate: str = "sampled"
     gate_robots: str = "alpha"
+    collapse_patience: int = 3
     episodes: int = 12
     horizon: int = 200
     step_size: float = 0.1
@@ -197,6 +212,7 @@ class EvolveConfig:
             (self.gate_robots in GATE_ROBOTS, f"gate_robots must be one of {GATE_ROBOTS}, got {self.gate_robots!r}"),
             (self.step > 0, f"the step must be > 0, got {self.step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
+            (self.collapse_patience >= 0, f"collapse_patience must be >= 0, got {self.collapse_patience}"),
             (0 < self.range_shrink <= 1, f"range_shrink must lie in (0, 1], got {self.range_shrink}"),
             (0 < self.success_threshold <= 1 and 0 < self.goal_success <= 1, "success thresholds must lie in (0, 1]"),
             (self.jacobian_samples >= self.episodes >= 1,
@@ -216,7 +232,8 @@ class EvolveConfig:
                  "gate", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
                  "hold_new_inputs")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
-    PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood"}
+    # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.)
+    PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood", "collapse_patience": 0}
     # Settings of step 1 only, which the methods that start at the goal never run.
     PATH_ONLY = ("gate_robots", "sample_range")
 
@@ -264,6 +281,9 @@ class EvolveState:
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
+    best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
+    barren: int = 0           # batches in a row with no success on alpha nor ahead of it
+    restores: int = 0         # kept policies put back (``collapse_patience``)
     success_target: float | None = None
     path: list = field(default_factory=list)
     timings: dict = field(default_factory=lambda: {"sample_s": 0.0, "update_s": 0.0, "switch_s": 0.0})
@@ -346,10 +366,14 @@ class Evolution:
                                  alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
                                  sample_range=cfg.sample_range)
         self._idle_for = None
+        self._kept = None  # the round's best-measured learner (``learner_state``), for ``collapse_patience``
 
     # ---------------------------------------------------------- checkpoint
     def save_checkpoint(self) -> None:
         tensors, meta = learner_state(self.policy, self.baseline)
+        if self._kept is not None:
+            tensors.update({f"kept.{k}": v for k, v in self._kept[0].items()})
+            meta["kept"] = self._kept[1]
         meta.update(kind="evolution-checkpoint", config=self.config.summary(), state=asdict(self.state),
                     curriculum=None if self.curriculum is None else self.curriculum.state_dict())
         write_tensors(self.checkpoint_path, tensors, meta)
@@ -370,9 +394,14 @@ class Evolution:
         if changed:
             raise ValueError(f"cannot resume {self.checkpoint_path}: settings changed since it was written: "
                              + ", ".join(f"{k} {saved.get(k)!r} -> {now.get(k)!r}" for k in changed))
-        self.policy = restore_learner(tensors, meta, self.policy, self.baseline)
+        self.policy = restore_learner({k: v for k, v in tensors.items() if not k.startswith("kept.")}, meta,
+                                      self.policy, self.baseline)
         self.npg.policy = self.policy
         self.state = EvolveState(**meta["state"])
+        if "kept" in meta:
+            self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
+        else:
+            self.state.best_success = None  # nothing kept (an older checkpoint): keep the next measured
         if self.curriculum is not None:
             self.curriculum.load_state_dict(meta["curriculum"])
         st = self.state
@@ -439,15 +468,22 @@ class Evolution:
         episodes = self._sample(robots, seed, deterministic=mean_gate)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
+        if st.probing or st.best_success is None or success > st.best_success:
+            self._keep(success)
         if not passes(success, cfg.success_threshold):
             training = [] if mean_gate else list(episodes)  # deterministic episodes are never training data
             if mean_gate or on_alpha:  # NPG learns from sampled episodes on the drawn robots
                 ahead = self._sample(drawn, seed + 3)
                 training += list(ahead)
                 row["train_success"] = batch_summary(ahead)["success_rate"]
-            row.update(self._update(training, seed))
             st.round_failed = st.round_failed or st.probing
             st.probing = False
+            st.barren = st.barren + 1 if success == 0 and row.get("train_success", 0.0) == 0 else 0
+            if cfg.collapse_patience and st.barren >= cfg.collapse_patience and st.best_success:
+                self._restore_kept()
+                row["kind"] = "restore"
+                return row
+            row.update(self._update(training, seed))
             return row
         st.sample_range *= cfg.range_shrink
         jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
@@ -466,10 +502,23 @@ class Evolution:
         st.alpha = [float(a) for a in nxt]
         st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         st.round += 1
-        st.probing, st.round_failed = True, False
+        st.probing, st.round_failed, st.barren = True, False, 0
         if np.array_equal(nxt, self.goal):
             st.phase = "goal"
         return row
+
+    def _keep(self, success: float) -> None:
+        """Keep the learner as it stands (before this batch's step): the round's best-measured policy."""
+        tensors, meta = learner_state(self.policy, self.baseline)
+        self._kept = ({k: v.detach().clone() for k, v in tensors.items()}, meta)
+        self.state.best_success = float(success)
+
+    def _restore_kept(self) -> None:
+        """Put the round's best-measured learner back in place of a policy that stopped succeeding."""
+        self.policy = restore_learner(self._kept[0], self._kept[1], self.policy, self.baseline)
+        self.npg.policy = self.policy
+        self.state.barren = 0
+        self.state.restores += 1
 
     def _goal_batch(self, seed: int) -> dict:
         """One batch of step 5 on the target robot; the run ends once the evaluation there reaches ``goal_success``."""
@@ -573,7 +622,8 @@ class Evolution:
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
             "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
-            "npg_updates": st.updates, "success_target": st.success_target,
+            "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
+            "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
             # Main-process time outside sampling and NPG (checkpoints, the Jacobian's fit, bookkeeping),
