@@ -269,22 +269,24 @@ def test_a_round_judges_the_policy_on_alpha_itself_and_trains_on_robots_ahead(tm
             assert event[1] == len(events[i - 2][2]) + len(events[i - 1][2]) == 2 * config.episodes
 
 
-def test_a_policy_that_collapses_is_put_back(tmp_path, monkeypatch):
-    """A step that undoes the policy (here every action's mean pushed to its limit) leaves batches with no
-    success; after ``collapse_patience`` of them the round's best-measured policy is put back."""
+def _undoing_update(self, episodes, seed):
+    """An NPG step that undoes the policy: every action's mean pushed to its limit."""
     import torch
 
+    with torch.no_grad():
+        [m for m in self.policy.mean_net if isinstance(m, torch.nn.Linear)][-1].bias.fill_(5.0)
+    self.state.updates += 1
+    return {}
+
+
+def test_a_policy_that_collapses_is_put_back(tmp_path, monkeypatch):
+    """A step that undoes the policy leaves batches with no success; after ``collapse_patience`` of them
+    the round's best-measured policy is put back."""
     from herd_robosuite.learning import evolve as evolve_module
     from herd_robosuite.learning.evolve import Evolution
     from herd_robosuite.learning.serialization import read_tensors
 
-    def undoing_update(self, episodes, seed):
-        with torch.no_grad():
-            [m for m in self.policy.mean_net if isinstance(m, torch.nn.Linear)][-1].bias.fill_(5.0)
-        self.state.updates += 1
-        return {}
-
-    monkeypatch.setattr(Evolution, "_update", undoing_update)
+    monkeypatch.setattr(Evolution, "_update", _undoing_update)
     monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: False)  # every round keeps training
     config = _quick(tmp_path / "run", method="linear", episodes=4, collapse_patience=2, max_steps=9000)
     result = Evolution(config).run()
@@ -298,3 +300,21 @@ def test_a_policy_that_collapses_is_put_back(tmp_path, monkeypatch):
     assert result["restores"] >= 1 and result["npg_updates"] == kinds.count("probe") + kinds.count("train")
     _, meta = read_tensors(tmp_path / "run" / CHECKPOINT, kind="evolution-checkpoint")
     assert "kept" in meta and meta["state"]["best_success"] == success[0]
+
+
+def test_a_policy_that_collapses_at_the_goal_is_put_back(tmp_path, monkeypatch):
+    """The same at the goal. The goal here is the hand itself (alpha = 0), where the expert succeeds."""
+    from herd_robosuite.learning import evolve as evolve_module
+    from herd_robosuite.learning.evolve import Evolution
+
+    monkeypatch.setattr(Evolution, "_update", _undoing_update)
+    monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: False)  # never done
+    evolution = Evolution(_quick(tmp_path / "run", method="finetune", episodes=4, collapse_patience=2, max_steps=4000))
+    evolution.goal = np.zeros(evolution.space.dim)
+    result = evolution.run()
+    with open(tmp_path / "run" / PROGRESS, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [row["kind"] for row in rows][:3] == ["goal", "goal", "restore"]
+    success = [float(row["success_rate"]) for row in rows]
+    assert success[0] > 0 and success[1] == success[2] == 0.0 and success[3] > 0
+    assert result["restores"] >= 1

@@ -45,10 +45,11 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
 12-episode batch can undo a policy: on the way to the Sawyer at alpha 0.88 the probe
 scored 0.25, and after the first step every episode on alpha and ahead of it scored
 0 with return 0, for 30 batches, where a 0/1 reward leaves NPG nothing to follow.
-Within a round the best-measured policy (its value baseline and optimiser with it)
-is kept; after ``collapse_patience`` batches in a row with no success on alpha and
-none ahead, while that policy had succeeded there, it is put back instead of taking
-another step (a ``restore`` batch). The next steps draw other episodes, so they do
+Within a round, and at the goal, the best-measured policy (its value baseline and
+optimiser with it) is kept; after ``collapse_patience`` batches in a row with no
+success on alpha and none ahead, while that policy had succeeded there, it is put
+back instead of taking another step (a ``restore`` batch). Not for ``scratch`` at
+the goal, whose curriculum moves the episodes' start, so batches do not compare. The next steps draw other episodes, so they do
 not repeat the step that failed. Nothing changes until it acts, so a resumed run may
 switch it; a checkpoint without a kept policy keeps the next one it measures.
 
@@ -468,19 +469,16 @@ class Evolution:
         episodes = self._sample(robots, seed, deterministic=mean_gate)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
-        if st.probing or st.best_success is None or success > st.best_success:
-            self._keep(success)
         if not passes(success, cfg.success_threshold):
             training = [] if mean_gate else list(episodes)  # deterministic episodes are never training data
             if mean_gate or on_alpha:  # NPG learns from sampled episodes on the drawn robots
                 ahead = self._sample(drawn, seed + 3)
                 training += list(ahead)
                 row["train_success"] = batch_summary(ahead)["success_rate"]
+            collapsed = self._collapsed(success, row.get("train_success", 0.0))
             st.round_failed = st.round_failed or st.probing
             st.probing = False
-            st.barren = st.barren + 1 if success == 0 and row.get("train_success", 0.0) == 0 else 0
-            if cfg.collapse_patience and st.barren >= cfg.collapse_patience and st.best_success:
-                self._restore_kept()
+            if collapsed:
                 row["kind"] = "restore"
                 return row
             row.update(self._update(training, seed))
@@ -506,6 +504,19 @@ class Evolution:
         if np.array_equal(nxt, self.goal):
             st.phase = "goal"
         return row
+
+    def _collapsed(self, success: float, ahead: float) -> bool:
+        """Before a step on a batch that fell short: keep the learner if it measured best in its round (the
+        round's first measurement always), and put the kept one back, True, once ``collapse_patience``
+        batches in a row had no success on alpha and none ahead while the kept one had succeeded there."""
+        st = self.state
+        if st.probing or st.best_success is None or success > st.best_success:
+            self._keep(success)
+        st.barren = st.barren + 1 if success == 0 and ahead == 0 else 0
+        if self.config.collapse_patience and st.barren >= self.config.collapse_patience and st.best_success:
+            self._restore_kept()
+            return True
+        return False
 
     def _keep(self, success: float) -> None:
         """Keep the learner as it stands (before this batch's step): the round's best-measured policy."""
@@ -548,7 +559,11 @@ class Evolution:
                 self._record_round(st.success_target, failed_probe=False)
                 st.phase = "done"
                 return row
+        if not curriculum and self._collapsed(success, 0.0):  # the curriculum's start moves: not comparable
+            row["kind"] = "restore"
+            return row
         row.update(self._update(episodes, seed))
+        st.probing = False
         return row
 
     def _record_round(self, success: float, failed_probe: bool) -> None:
