@@ -662,6 +662,11 @@ class HerdDexYCB(ManipulationEnv):
         if state.frame >= 0 and self.grasp_closing(state.frame) >= 1.0:
             self._close_grip_on_object()
         self.sim.forward()
+        # The reset above updated the arm's controllers (Jacobian, mass matrix) before the hand and the
+        # object were placed, with them where the last episode left them; their first step would use
+        # those, so an episode would depend, in its last bits, on the one before it on the same env.
+        for controller in robot.composite_controller.part_controllers.values():
+            controller.update(force=True)
         return self._get_observations(force_update=True)
 
     def _penetration(self, state: DemoState, arm: np.ndarray, hand: np.ndarray) -> float:

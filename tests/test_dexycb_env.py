@@ -70,6 +70,28 @@ def test_reset_to_demo_state_puts_the_simulator_there(hand_env):
         env.reset_to_state(DemoState(np.zeros(5), state.object_pos, state.object_quat_wxyz))
 
 
+def test_an_episode_from_a_demo_state_does_not_depend_on_the_one_before():
+    """The first step after ``reset_to_state`` is the same on a used env as on a fresh one, bit for bit, so
+    a sampler worker's results do not depend on which episodes it ran before (nor a resumed run on that)."""
+    def first_step(history: bool) -> np.ndarray:
+        env = make_env("HerdDexYCB", "sawyer", 0.8, scene=SCENE)
+        try:
+            low, high = env.action_spec
+            if history:
+                env.reset_to_state(0)
+                rng = np.random.default_rng(0)
+                for _ in range(30):
+                    env.step(rng.uniform(low, high))
+            env.reset_to_state(0)
+            env.step(0.3 * high)
+            data = env.sim.data._data
+            return np.concatenate([data.qpos, data.qvel])
+        finally:
+            env.close()
+
+    assert np.array_equal(first_step(history=False), first_step(history=True))
+
+
 def test_observations_are_what_they_say(hand_env):
     import mujoco
 
