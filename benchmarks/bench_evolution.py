@@ -32,21 +32,23 @@ RUNS = RESULTS / "evolution_runs"
 ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range",
             "hold_new_inputs", "collapse_patience", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
-            "switch_fraction", "command")
+            "switch_fraction", "morph_versions", "command")
 
 
 DEFAULT_CAP = 600_000
 UNNAMED_RANGE = 0.1  # the sample range of every run before the option: their folders and rows do not name it
 CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped run
+MORPH_TAGS = {2: "fade"}  # version of the evolving robots (models/morph.py MORPH_VERSION) -> its folder tag; 1: none
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
-              gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0) -> str:
+              gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0,
+              morph_version: int = 1) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
     ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
-    run since 0.03 became the default) and a collapsed policy put back (``restore3``), none of them
-    in older names."""
+    run since 0.03 became the default), a collapsed policy put back (``restore3``) and the robots'
+    version where it is not the first (``fade``, :data:`MORPH_TAGS`), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
@@ -55,20 +57,22 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
              + (["held"] if held else [])
              + ([f"r{sample_range:g}"] if sample_range != UNNAMED_RANGE and method not in STARTS_AT_GOAL else [])
              + ([f"restore{collapse_patience}"] if collapse_patience and method not in STARTS_AT_GOAL else [])
+             + ([MORPH_TAGS[morph_version]] if morph_version in MORPH_TAGS else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
 
-def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: tuple = ()) -> None:
+def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: list = ()) -> None:
     """A new run under a larger cap starts from the same cell's run capped under a smaller one, if any.
 
     ``uncapped_name`` is the cell's name under the default cap. The capped run's folder is copied,
     never changed, so its row stays as it was; the copy then resumes (``evolve`` goes on from a
     capped checkpoint when the cap is larger). The copy's ``continued.json`` names the run it
-    continues, for this call and every later resume. ``before``: (uncapped name, collapse patience)
-    of the same cell without the policy restore, whose capped runs it may continue as well where
-    the restore would never have acted on them (:func:`would_have_restored`): until it acts the two
-    are the same run.
+    continues, for this call and every later resume. ``before``: (uncapped name, collapse patience
+    or None) of earlier forms of the same cell, tried in order after its own: without the policy
+    restore, whose capped runs it may continue where the restore would never have acted on them
+    (:func:`would_have_restored`: until it acts the two are the same run), and on an older version of
+    the robots (``--accept-morph-change``; the checkpoint records where the version changed).
     """
     import re
     import shutil
@@ -78,7 +82,7 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: t
     if run_dir.exists():
         return
     sources = []  # (cap, folder), own cell first
-    for name, patience in [(uncapped_name, None)] + ([before] if before else []):
+    for name, patience in [(uncapped_name, None), *before]:
         stem, seed = name.rsplit("-seed", 1)
         found = {DEFAULT_CAP: RUNS / name}
         for folder in RUNS.glob(f"{stem}-cap*k-seed{seed}"):
@@ -175,7 +179,18 @@ def row_folder(row: dict) -> Path:
     return RUNS / cell_name(row["target"], row["method"], row["jacobian"], row["preset"], row["seed"],
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
-                            sample_range=_sample_range(row), collapse_patience=_collapse_patience(row))
+                            sample_range=_sample_range(row), collapse_patience=_collapse_patience(row),
+                            morph_version=_morph_version(row))
+
+
+def _morph_version(row: dict) -> int:
+    """The version of the robots a row ended on (rows before versions were kept: 1)."""
+    return (row.get("morph_versions") or [[1, 0]])[-1][0]
+
+
+def _robots_cell(row: dict) -> str:
+    versions = row.get("morph_versions") or [[1, 0]]
+    return ", ".join(f"v{v}" + (f" from round {r}" if r else "") for v, r in versions)
 
 
 def _gate_robots(row: dict) -> str:
@@ -226,18 +241,20 @@ def write_tables(rows: list[dict]) -> None:
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
              "`--gate-robots`). `r`: the sample range a run starts with, per parameter (`--sample-range`; n/a for "
              "the methods that start at the goal). `restore`: after how many batches without a success a collapsed "
-             "policy is put back (`--collapse-patience`; off for every row before it). `alpha reached`: the robot a run ended on, the mean of its D "
+             "policy is put back (`--collapse-patience`; off for every row before it). `robots`: the version of the "
+             "evolving robots a run trained on (models/morph.py `MORPH_VERSION`; v1: contacts switched off at 1 mm, "
+             "v2: they fade from 3 mm). `alpha reached`: the robot a run ended on, the mean of its D "
              "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | seed | cap | "
+             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | robots | seed | cap | "
              "status | steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
-                     f"{_restore_cell(r)} | "
+                     f"{_restore_cell(r)} | {_robots_cell(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_alpha_cell(row_folder(r))} | {_path_success_cell(row_folder(r))} | "
@@ -339,6 +356,7 @@ def report() -> None:
 
 def main() -> int:
     from herd_robosuite.learning.evolve import GATE_ROBOTS, STARTS_AT_GOAL, config_from_preset, evolve, render_run
+    from herd_robosuite.models.morph import MORPH_VERSION
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
@@ -362,6 +380,9 @@ def main() -> int:
     parser.add_argument("--collapse-patience", type=int, default=None,
                         help="batches without a success after which a collapsed policy is put back (herd evolve "
                              "--collapse-patience; default 3); 0 resumes the runs before the option, in their folders")
+    parser.add_argument("--accept-morph-change", action="store_true",
+                        help="continue a cell's capped run made on an older version of the robots (herd evolve "
+                             "--accept-morph-change) where the cell has none on today's")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     if args.report:
@@ -378,14 +399,18 @@ def main() -> int:
                                         hold_new_inputs=False if args.free_inputs else None,
                                         gate_robots=args.gate_robots, sample_range=args.sample_range,
                                         collapse_patience=args.collapse_patience,
+                                        accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap, patience=config.collapse_patience: cell_name(  # noqa: E731
+            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
-                sample_range=config.sample_range, collapse_patience=patience)
+                sample_range=config.sample_range, collapse_patience=patience, morph_version=version)
             run_dir = RUNS / name_of(args.max_steps)
-            before = ((name_of(DEFAULT_CAP, 0), config.collapse_patience)
-                      if config.collapse_patience and method not in STARTS_AT_GOAL else ())
+            restores = config.collapse_patience and method not in STARTS_AT_GOAL
+            versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
+            before = [(name, patience) for v in versions
+                      for name, patience in [(name_of(DEFAULT_CAP, version=v), None)]
+                      + ([(name_of(DEFAULT_CAP, 0, version=v), config.collapse_patience)] if restores else [])][1:]
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)
@@ -400,6 +425,7 @@ def main() -> int:
                        + (f" --step-metric {args.step_metric}" if args.step_metric else "")
                        + (f" --gate {args.gate}" if args.gate else "")
                        + (" --no-hold-new-inputs" if args.free_inputs else "")
+                       + (" --resume --accept-morph-change" if args.accept_morph_change and continues else "")
                        + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
                           f" --collapse-patience {config.collapse_patience}"
                           if method not in STARTS_AT_GOAL else ""))  # explicit: defaults change, rows must not
@@ -410,7 +436,8 @@ def main() -> int:
                                                               "step_metric", "gate", "max_steps"))
                               and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
                               and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row)
-                              and _collapse_patience(r) == _collapse_patience(row))
+                              and _collapse_patience(r) == _collapse_patience(row)
+                              and _morph_version(r) == _morph_version(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -166,7 +166,9 @@ class _Writer:
             getattr(model, field_name)[rows] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
         model.geom_contype[self.contact_rows] = np.where(values["contact"] > 0.5, CONTYPE_ON, CONTYPE_OFF)
         model.geom_conaffinity[self.contact_rows] = 0
+        model.geom_solimp[self.contact_rows, :2] = values["solimp"]
         model.pair_margin[self.pair_rows] = values["pair_margin"]
+        model.pair_solimp[self.pair_rows, :2] = values["pair_solimp"]
         # The broad phase filters body pairs by the union of their geoms' bits (compiled once).
         model.body_contype[self.bit_bodies] = np.bitwise_or.reduceat(model.geom_contype[self.bit_geoms], self.bit_starts)
         model.body_conaffinity[self.bit_bodies] = np.bitwise_or.reduceat(model.geom_conaffinity[self.bit_geoms], self.bit_starts)

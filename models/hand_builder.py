@@ -14,7 +14,7 @@ import numpy as np
 from lxml import etree
 
 from herd_robosuite.models import adroit
-from herd_robosuite.models.morph import CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, Key, coupling_offset, hand_base, sync_specs
+from herd_robosuite.models.morph import CONTACT_SOLIMP, CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, Key, coupling_offset, hand_base, sync_specs
 from herd_robosuite.models.space import ParameterSpace
 
 HAND_RGBA = (0.9, 0.7, 0.5, 1.0)
@@ -24,7 +24,7 @@ HAND_RGBA = (0.9, 0.7, 0.5, 1.0)
 # ``solmix`` makes these win over the other geom's. A solref the stock gripper sets
 # itself (Jaco's fingertips) is kept.
 HAND_CONTACT_SOLREF = "0.005 1"
-HAND_CONTACT_SOLIMP = "0.95 0.99 0.001"
+HAND_CONTACT_SOLIMP = " ".join(repr(v) for v in CONTACT_SOLIMP)  # morph fades it on geoms that vanish
 HAND_CONTACT = {"solref": HAND_CONTACT_SOLREF, "solimp": HAND_CONTACT_SOLIMP, "solmix": "100"}
 # The elbow servos' force limits (N for slides, N m for hinges): the hand's weight is
 # gravity-compensated, so these are the forces it can exert on the world.
@@ -270,6 +270,10 @@ def apply_to_xml(root: etree._Element, values: dict[Key, np.ndarray]) -> None:
         elif kind == "geom" and fld == "contact":
             el.set("contype", str(CONTYPE_ON if value[0] > 0.5 else CONTYPE_OFF))
             el.set("conaffinity", "0")
+        elif kind in ("geom", "pair") and fld == "solimp":
+            solimp = [float(v) for v in el.get("solimp").split()]
+            solimp[: len(value)] = value
+            el.set("solimp", _fmt(solimp))
         elif kind == "geom" and fld == "size":
             size = [float(v) for v in el.get("size").split()]
             size[: len(value)] = value

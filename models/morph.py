@@ -44,7 +44,28 @@ FROZEN_WIDTH = 1e-6  # width of a frozen joint's range (rad or m)
 # puts it in its body's mid-phase tree and an in-place update can switch it back on.
 CONTYPE_ON = 1
 CONTYPE_OFF = 1 << 30
-CONTACT_MIN_SIZE = 1e-3  # m: a shrinking or growing geom collides only while its smallest half-size is at least this
+# Version of the evolving robots. Each change that alters a robot at some alpha counts one, so
+# that a run is never continued on other robots without saying so (``herd evolve --accept-morph-change``).
+#   1: a geom collided, at full stiffness, while its smallest half-size was at least 1 mm (the
+#      gripper base cylinder's unused third size entry kept it from ever colliding).
+#   2: contacts fade with the geom's thickness (below).
+MORPH_VERSION = 2
+# A geom collides while its thickness (its smallest half-size that bounds it: a capsule's
+# radius, a cylinder's radius or half-height, a box's smallest half-side) is at least
+# CONTACT_MIN_SIZE: a shrinking finger would otherwise poke objects with a massless needle.
+# Between CONTACT_MIN_SIZE and CONTACT_FADE_SIZE its contact fades instead of switching:
+# the stiffness (solimp's d / (1 - d)) scales linearly from zero to full. A hard switch
+# made a whole row of phalanges let go of the object at one alpha (0.90 on Sawyer's
+# straight line), a cliff no policy steps across. A geom thinner than CONTACT_FADE_SIZE
+# at its full size (Jaco's 1 mm finger pads) fades over the same fractions of its own
+# thickness, so that it collides at full stiffness on the robot it belongs to.
+CONTACT_MIN_SIZE = 1e-3  # m
+CONTACT_FADE_SIZE = 3e-3  # m
+THICKNESS_ENTRIES = {"sphere": 1, "capsule": 1, "cylinder": 2, "box": 3, "ellipsoid": 3}  # size entries that bound a geom
+# solimp (dmin, dmax, width) of every collision geom of the hand and of the stock-shaped
+# finger geoms (at full strength), and the smallest impedance MuJoCo accepts (mjMINIMP).
+CONTACT_SOLIMP = (0.95, 0.99, 0.001)
+MIN_IMPEDANCE = 1e-4
 PAIR_MARGIN = 0.0005  # margin of Adroit's explicit finger contact pairs (its geom margin)
 PAIR_OFF_MARGIN = -1.0  # margin of a pair switched off: contact only past 1 m of penetration
 # Confinement half-widths at or beyond these no longer restrict the arm: the weld is switched off.
@@ -389,20 +410,45 @@ class MorphTable:
         hn = self.halfnorm
         vec = hn["source"] + hn["delta"] * alpha[hn["param"]][:, None]
         out["halfnorm"] = np.maximum(np.linalg.norm(vec, axis=1) / 2, hn["floor"])
-        # Geoms thinner than CONTACT_MIN_SIZE take no part in collisions: a
-        # shrinking finger would otherwise poke objects with a massless needle.
-        sizes = v[self.contact["size_index"]]
-        smallest = np.full(len(self.contact["geoms"]), np.inf)
-        np.minimum.at(smallest, self.contact["owner"], sizes)
-        active = (smallest >= CONTACT_MIN_SIZE).astype(float)
+        # Each geom's contact fades with its thickness (see CONTACT_MIN_SIZE).
+        thickness = np.full(len(self.contact["geoms"]), np.inf)
+        np.minimum.at(thickness, self.contact["owner"], v[self.contact["size_index"]])
+        fade_to = self.contact["fade_to"]
+        active = (thickness >= fade_to * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE)).astype(float)
         out["contact"] = active
-        # Explicit contact pairs ignore contype: switch a pair off once either of its geoms vanished.
+        strength = contact_strength(thickness, fade_to)
+        out["solimp"] = faded_solimp(strength)
+        # Explicit contact pairs ignore contype: switch a pair off once either of its geoms
+        # vanished, and fade it with the weaker of the two.
         flags = np.r_[active, 1.0]  # the last entry stands for geoms that never vanish
         on = np.minimum(flags[self.pairs["geom1"]], flags[self.pairs["geom2"]]) > 0.5
         out["pair_margin"] = np.where(on, PAIR_MARGIN, PAIR_OFF_MARGIN)
+        pair_strength = np.r_[strength, 1.0]
+        out["pair_solimp"] = faded_solimp(np.minimum(pair_strength[self.pairs["geom1"]], pair_strength[self.pairs["geom2"]]))
         half = v[self.slices[("confinement", "box", "half")][1]:self.slices[("confinement", "box", "half")][2]]
         out["weld"] = np.array([float(np.any(half < CONFINEMENT_FREE))])
         return out
+
+
+def contact_strength(thickness: np.ndarray, fade_to: np.ndarray | float = CONTACT_FADE_SIZE) -> np.ndarray:
+    """How much of a geom's contact stiffness is left: 0 at ``fade_to`` x CONTACT_MIN_SIZE / CONTACT_FADE_SIZE
+    to 1 at ``fade_to`` (CONTACT_FADE_SIZE, or a thinner geom's full thickness) and above."""
+    fade_from = np.asarray(fade_to, dtype=float) * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE)
+    return np.clip((np.asarray(thickness, dtype=float) - fade_from) / (fade_to - fade_from), 0.0, 1.0)
+
+
+def faded_solimp(strength: np.ndarray) -> np.ndarray:
+    """solimp's (dmin, dmax) per geom for a contact at ``strength`` of its full stiffness.
+
+    MuJoCo's constraint stiffness grows as d / (1 - d) (its regulariser is
+    (1 - d) / d times the constraint's inverse mass), so that ratio is what scales
+    linearly; at strength 1 the values are CONTACT_SOLIMP's exactly.
+    """
+    strength = np.asarray(strength, dtype=float)[:, None]
+    full = np.array(CONTACT_SOLIMP[:2])
+    ratio = strength * full / (1.0 - full)
+    faded = np.maximum(ratio / (1.0 + ratio), MIN_IMPEDANCE)
+    return np.where(strength >= 1.0, full, faded)
 
 
 def _z_to_many(vectors: np.ndarray) -> np.ndarray:
@@ -479,21 +525,40 @@ def _compile(space: ParameterSpace) -> MorphTable:
                "delta": np.array([r[2] - r[1] for r in zto_rows])}
     hn_tab = {"param": np.array([r[0] for r in hn_rows]), "source": np.array([r[1] for r in hn_rows]),
               "delta": np.array([r[2] - r[1] for r in hn_rows]), "floor": np.array([r[3] for r in hn_rows])}
+    types = collision_geom_types(space)
     contact_geoms, size_index, owner = [], [], []
     for key in keys:
         kind, name, fld = key
         if kind == "geom" and fld in ("size", "radius"):
             contact_geoms.append(name)
             _, a, b = slices[key]
-            size_index += list(range(a, b))
-            owner += [len(contact_geoms) - 1] * (b - a)
-    contact = {"geoms": contact_geoms, "size_index": np.array(size_index), "owner": np.array(owner)}
+            n = 1 if fld == "radius" else min(b - a, THICKNESS_ENTRIES[types[name]])
+            size_index += list(range(a, a + n))
+            owner += [len(contact_geoms) - 1] * n
+    size_index, owner = np.array(size_index), np.array(owner)
+    # A geom's full thickness: on the hand (alpha = 0) or on the stock gripper (alpha = 1).
+    full = np.zeros(len(contact_geoms))
+    for ends in (lerp["source"], lerp["source"] + lerp["delta"]):
+        thick = np.full(len(contact_geoms), np.inf)
+        np.minimum.at(thick, owner, np.maximum(ends, lerp["floor"])[size_index])
+        full = np.maximum(full, thick)
+    contact = {"geoms": contact_geoms, "size_index": size_index, "owner": owner,
+               "fade_to": np.minimum(full, CONTACT_FADE_SIZE)}
     slot = {g: i for i, g in enumerate(contact_geoms)}
     pair_list = hand_base().pairs
     pairs = {"names": [f"P_{a}_{b}" for a, b in pair_list],
              "geom1": np.array([slot.get(a, len(contact_geoms)) for a, _ in pair_list], dtype=int),
              "geom2": np.array([slot.get(b, len(contact_geoms)) for _, b in pair_list], dtype=int)}
     return MorphTable(keys, slices, lerp, slerp_tab, zto_tab, hn_tab, contact, pairs)
+
+
+def collision_geom_types(space: ParameterSpace) -> dict[str, str]:
+    """MuJoCo type of every collision geom whose size morphs: the hand's (``C_``) and the stock gripper's (``G_``)."""
+    types = {g.get("name"): g.get("type", "sphere") for g in adroit.hand_parts()["wrist"].iter("geom")}
+    types["C_forearm1"] = "capsule"
+    for spec in [*space.fingers.values(), space.palm]:
+        types.update({f"G_{geom['name']}": geom["type"] for geom in spec["geoms"]})
+    return types
 
 
 def morph(space: ParameterSpace, alpha) -> dict[Key, np.ndarray]:
@@ -503,9 +568,11 @@ def morph(space: ParameterSpace, alpha) -> dict[Key, np.ndarray]:
     values = table.evaluate(alpha)
     out = {key: values[kind][a:b].reshape(-1) if kind == "lerp" else values[kind][a].reshape(-1)
            for key, (kind, a, b) in table.slices.items()}
-    for name, active in zip(table.contact["geoms"], values["contact"]):
+    for name, active, solimp in zip(table.contact["geoms"], values["contact"], values["solimp"]):
         out[("geom", name, "contact")] = np.array([active])
+        out[("geom", name, "solimp")] = solimp
     out[("confinement", "weld", "active")] = values["weld"]
-    for name, margin in zip(table.pairs["names"], values["pair_margin"]):
+    for name, margin, solimp in zip(table.pairs["names"], values["pair_margin"], values["pair_solimp"]):
         out[("pair", name, "margin")] = np.array([margin])
+        out[("pair", name, "solimp")] = solimp
     return out

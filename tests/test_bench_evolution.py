@@ -56,7 +56,8 @@ def test_every_committed_run_folder_is_named_by_its_own_settings():
     checkpoints = sorted(bench_evolution.RUNS.glob("*/evolution.safetensors"))
     assert checkpoints, "no committed runs"
     for checkpoint in checkpoints:
-        settings = {**EvolveConfig.PREDATES, **read_tensors(checkpoint, kind="evolution-checkpoint")[1]["config"]}
+        meta = read_tensors(checkpoint, kind="evolution-checkpoint")[1]
+        settings = {**EvolveConfig.PREDATES, **meta["config"], "morph_versions": meta["state"].get("morph_versions")}
         assert bench_evolution.row_folder(settings) == checkpoint.parent  # a row holds the same settings
 
 
@@ -103,3 +104,11 @@ def test_the_restore_names_the_folders_of_the_path_methods():
     assert name("linear", 0) == "sawyer-linear-default-l2-on-alpha-held-r0.03-seed0"
     assert name("linear", 3) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-seed0"
     assert name("finetune", 3) == "sawyer-finetune-default-l2-held-seed0"  # starts at the goal: it never acts
+
+
+def test_the_robots_version_names_the_folders_after_the_first():
+    name = lambda version: bench_evolution.cell_name("sawyer", "linear", None, "default", 0, "l2",  # noqa: E731
+                                                     held=True, gate_robots="alpha", sample_range=0.03,
+                                                     collapse_patience=3, max_steps=2_400_000, morph_version=version)
+    assert name(1) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-cap2400k-seed0"
+    assert name(2) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0"

@@ -8,12 +8,13 @@ import herd_robosuite  # noqa: F401  (registration)
 from herd_robosuite.bench_models import rollout_is_stable, stability_sweep
 from herd_robosuite.evolution import controller_config, make_env, set_alpha
 from herd_robosuite.models.grippers import hand_xml_file
+from herd_robosuite.models.morph import CONTACT_SOLIMP, morph_table
 from herd_robosuite.models.space import load_space
 
 FIELDS = ["body_pos", "body_quat", "body_mass", "body_inertia", "body_ipos", "body_iquat", "geom_size", "geom_pos",
           "geom_quat", "geom_rbound", "geom_aabb", "geom_rgba", "geom_contype", "geom_conaffinity", "jnt_range",
           "actuator_ctrlrange", "site_pos", "body_subtreemass", "dof_invweight0", "body_invweight0",
-          "tendon_length0", "actuator_acc0", "body_gravcomp", "eq_active0", "qpos0", "pair_margin",
+          "tendon_length0", "actuator_acc0", "body_gravcomp", "eq_active0", "qpos0", "pair_margin", "geom_solimp", "pair_solimp",
           "bvh_nodeid", "bvh_child", "bvh_depth", "bvh_aabb", "body_contype", "body_conaffinity"]
 
 
@@ -134,6 +135,31 @@ def test_continuity(target):
         a = rng.uniform(0, 0.99, dim)
         step = np.abs(_tips(target, a + 0.01) - _tips(target, a))
         assert step.max() <= 0.8 * 0.01
+
+
+@pytest.mark.parametrize("target", ["sawyer", "jaco"])
+def test_contact_stiffness_is_continuous_in_alpha(target):
+    """Along the straight line no geom's contact stiffness jumps: it fades to nothing before the geom stops colliding.
+
+    Stiffness is read as MuJoCo uses it, d / (1 - d) of solimp's dmax, zero for a geom that
+    does not collide; a step of 0.001 in alpha may change it by at most 3 % of the full value
+    (the forearm, which shrinks fastest, fades out over 0.06 of alpha). A switch would be 100 %.
+    """
+    space = load_space(target)
+    table = morph_table(space)
+    full = CONTACT_SOLIMP[1] / (1 - CONTACT_SOLIMP[1])
+    grid = np.linspace(0.0, 1.0, 1001)
+    stiffness = []
+    for a in grid:
+        values = table.evaluate(np.full(space.dim, a))
+        dmax = values["solimp"][:, 1]
+        stiffness.append(values["contact"] * dmax / (1 - dmax) / full)
+    stiffness = np.array(stiffness)
+    # The hand (alpha = 0) and the stock gripper (alpha = 1): every geom at full stiffness or not colliding.
+    assert np.all(np.isin(stiffness[[0, -1]], (0.0, 1.0)))
+    switched = np.any(stiffness[0] != stiffness[-1])
+    assert switched, "some hand geom must vanish along the line"
+    assert np.abs(np.diff(stiffness, axis=0)).max() <= 0.03
 
 
 @pytest.mark.parametrize("target", ["sawyer", "jaco"])

@@ -213,6 +213,26 @@ def test_a_capped_run_resumed_under_a_larger_cap_goes_on_from_where_it_stopped(r
     assert len(rows["after"]) > len(rows["before"]) and rows["after"][:len(rows["before"])] == rows["before"]
 
 
+def test_a_checkpoint_of_older_robots_resumes_only_when_told_and_says_where_they_changed(reference, tmp_path):
+    """A change to the evolving robots (MORPH_VERSION) never continues a run silently on other robots."""
+    import shutil
+
+    from herd_robosuite.learning.serialization import read_tensors, write_tensors
+    from herd_robosuite.models.morph import MORPH_VERSION
+
+    ref_dir, ref = reference
+    assert ref["morph_versions"] == [[MORPH_VERSION, 0]]
+    run_dir = tmp_path / "older"
+    shutil.copytree(ref_dir, run_dir)
+    tensors, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")
+    del meta["state"]["morph_versions"]  # as a checkpoint from before versions were kept
+    write_tensors(run_dir / CHECKPOINT, tensors, meta)
+    with pytest.raises(ValueError, match="--accept-morph-change"):
+        evolve(_quick(run_dir, resume=True))
+    result = evolve(_quick(run_dir, resume=True, accept_morph_change=True))
+    assert result["morph_versions"] == [[1, 0], [MORPH_VERSION, ref["rounds"]]]
+
+
 def test_the_inputs_idle_on_the_hand_keep_zero_weight_while_the_carried_policy_trains(reference):
     """The reference run's NPG step is on robots whose arm moves: the arm's readings stay unread."""
     import torch

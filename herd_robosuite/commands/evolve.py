@@ -21,7 +21,8 @@ def _evolve(args: argparse.Namespace) -> int:
         gate=args.gate, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         hold_new_inputs=args.hold_new_inputs,
-        workers=args.workers, backend=args.backend, resume=args.resume, progress=not args.json)
+        workers=args.workers, backend=args.backend, resume=args.resume,
+        accept_morph_change=args.accept_morph_change, progress=not args.json)
     if args.preset == "quick" and not args.json:
         print(f"herd: quick preset (n = {config.jacobian_samples}, xi = {config.step}, capped at {config.max_steps:,} "
               "steps): a few minutes to watch the machinery work, not a result; --preset default (or fast) runs "
@@ -100,6 +101,9 @@ def register(subparsers) -> None:
     ev.add_argument("--resume", action="store_true",
                     help="continue the run in --run-dir (after a stop or a kill; a capped run goes on "
                          "under a larger --max-steps)")
+    ev.add_argument("--accept-morph-change", action="store_true",
+                    help="with --resume: continue a checkpoint written by an older version of the evolving robots "
+                         "on today's (the run records from which round it ran on which version)")
     ev.add_argument("--no-render", action="store_true", help="skip the picture of the robots the run visited")
     ev.add_argument("--ship", action="store_true",
                     help="install the finished run's policy as the scene's evolved policy for the target "

@@ -109,6 +109,7 @@ from herd_robosuite.learning.policies import GaussianMLPPolicy, load_policy, sav
 from herd_robosuite.learning.sampler import Sampler
 from herd_robosuite.learning.serialization import read_tensors, write_json, write_tensors
 from herd_robosuite.learning.train import _call_seed, batch_summary, learner_state, npg_step, restore_learner
+from herd_robosuite.models.morph import MORPH_VERSION
 
 METHODS = ("deps", "linear", "finetune", "scratch")
 STARTS_AT_GOAL = ("finetune", "scratch")  # the baselines: no path, only step 5 on the target robot
@@ -202,6 +203,7 @@ class EvolveConfig:
     workers: int | None = None
     backend: str = "process"
     resume: bool = False
+    accept_morph_change: bool = False  # resume a checkpoint written with other robots (an older MORPH_VERSION)
     progress: bool = True
 
     def __post_init__(self):
@@ -287,6 +289,7 @@ class EvolveState:
     restores: int = 0         # kept policies put back (``collapse_patience``)
     success_target: float | None = None
     path: list = field(default_factory=list)
+    morph_versions: list = field(default_factory=lambda: [[MORPH_VERSION, 0]])  # [version, first round] each
     timings: dict = field(default_factory=lambda: {"sample_s": 0.0, "update_s": 0.0, "switch_s": 0.0})
 
 
@@ -398,7 +401,14 @@ class Evolution:
         self.policy = restore_learner({k: v for k, v in tensors.items() if not k.startswith("kept.")}, meta,
                                       self.policy, self.baseline)
         self.npg.policy = self.policy
-        self.state = EvolveState(**meta["state"])
+        self.state = EvolveState(**{"morph_versions": [[1, 0]], **meta["state"]})  # 1: before versions were kept
+        written = self.state.morph_versions[-1][0]
+        if written != MORPH_VERSION:
+            if not self.config.accept_morph_change:
+                raise ValueError(f"cannot resume {self.checkpoint_path}: it was written on version {written} of the "
+                                 f"evolving robots, this code builds version {MORPH_VERSION} (models/morph.py "
+                                 "MORPH_VERSION); pass --accept-morph-change to continue it on today's robots")
+            self.state.morph_versions.append([MORPH_VERSION, self.state.round])
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
@@ -638,6 +648,7 @@ class Evolution:
             "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
+            "morph_versions": st.morph_versions,
             "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
