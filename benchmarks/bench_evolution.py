@@ -287,7 +287,8 @@ def in_progress() -> list[dict]:
                     "wall_s": round(st["wall_s"], 1), "distance": round(float(np.linalg.norm(1.0 - alpha)), 3),
                     "alpha_mean": round(float(alpha.mean()), 3), "alpha_min": round(float(alpha.min()), 3),
                     "alpha_max": round(float(alpha.max()), 3),
-                    "overhead_fraction": round(overhead, 5), "switch_fraction": round(switch, 5)})
+                    "overhead_fraction": round(overhead, 5), "switch_fraction": round(switch, 5),
+                    "morph_versions": st.get("morph_versions", [[1, 0]])})
     return out
 
 
@@ -342,11 +343,11 @@ def report() -> None:
     lines = ["", "How far each run got, mean alpha against steps (its last round, then dotted to where its "
              "checkpoint stands):", ""] + [f"![{f.stem}]({f.name})" for f in figures]
     lines += ["", "## In progress (resumable; the checkpoints are committed)", "",
-             "| run | rounds | NPG updates | steps | wall (min) | path batches | distance to alpha = 1 | "
+             "| run | robots | rounds | NPG updates | steps | wall (min) | path batches | distance to alpha = 1 | "
              "alpha min / mean / max |",
-             "|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['run']} | {r['rounds']} | {r['npg_updates']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | "
+        lines.append(f"| {r['run']} | {_robots_cell(r)} | {r['rounds']} | {r['npg_updates']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | "
                      f"{_path_success_cell(RUNS / r['run'])} | {r['distance']} | {r['alpha_min']} / {r['alpha_mean']} / {r['alpha_max']} |")
     with open(RESULTS / "evolution.md", "a") as handle:
         handle.write("\n".join(lines) + "\n")
