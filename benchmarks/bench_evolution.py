@@ -62,7 +62,8 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
     return "-".join(parts)
 
 
-def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: list = ()) -> None:
+def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: list = (),
+                    source: str | None = None) -> None:
     """A new run under a larger cap starts from the same cell's run capped under a smaller one, if any.
 
     ``uncapped_name`` is the cell's name under the default cap. The capped run's folder is copied,
@@ -73,6 +74,8 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
     restore, whose capped runs it may continue where the restore would never have acted on them
     (:func:`would_have_restored`: until it acts the two are the same run), and on an older version of
     the robots (``--accept-morph-change``; the checkpoint records where the version changed).
+    ``source``: the folder to continue, one of those candidates, in place of the largest cap (a
+    policy that fails on today's robots where its run stopped is better continued from earlier).
     """
     import re
     import shutil
@@ -90,6 +93,12 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
             if match:
                 found[int(match.group(1)) * 1000] = folder
         sources += [(cap, folder, patience) for cap, folder in sorted(found.items(), reverse=True) if cap < max_steps]
+    if source is not None:
+        chosen = [s for s in sources if s[1].name == source]
+        if not chosen:
+            raise SystemExit(f"bench_evolution: error: --continues {source!r} is not a capped run of this cell under a "
+                             f"smaller cap; candidates: {', '.join(s[1].name for s in sources if s[1].exists())}")
+        sources = chosen
     for cap, folder, patience in sources:
         checkpoint = folder / "evolution.safetensors"
         if not checkpoint.exists() or read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] != "capped":
@@ -99,6 +108,9 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
         shutil.copytree(folder, run_dir)
         write_json(run_dir / CONTINUED, {"continues": folder.name, "cap": cap})
         return
+    if source is not None:
+        raise SystemExit(f"bench_evolution: error: {source} is not a capped run (or the restore would have acted "
+                         "in it): nothing to continue")
 
 
 def would_have_restored(run_dir: Path, patience: int) -> bool:
@@ -384,6 +396,8 @@ def main() -> int:
     parser.add_argument("--accept-morph-change", action="store_true",
                         help="continue a cell's capped run made on an older version of the robots (herd evolve "
                              "--accept-morph-change) where the cell has none on today's")
+    parser.add_argument("--continues", metavar="FOLDER",
+                        help="which of the cell's capped runs a new run continues (default: the largest cap)")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     if args.report:
@@ -412,7 +426,7 @@ def main() -> int:
             before = [(name, patience) for v in versions
                       for name, patience in [(name_of(DEFAULT_CAP, version=v), None)]
                       + ([(name_of(DEFAULT_CAP, 0, version=v), config.collapse_patience)] if restores else [])][1:]
-            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before)
+            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()

@@ -54,7 +54,8 @@ MORPH_VERSION = 2
 # radius, a cylinder's radius or half-height, a box's smallest half-side) is at least
 # CONTACT_MIN_SIZE: a shrinking finger would otherwise poke objects with a massless needle.
 # Between CONTACT_MIN_SIZE and CONTACT_FADE_SIZE its contact fades instead of switching:
-# the stiffness (solimp's d / (1 - d)) scales linearly from zero to full. A hard switch
+# solimp's impedance d, the fraction of the hard constraint's force the contact applies,
+# scales linearly from zero to full. A hard switch
 # made a whole row of phalanges let go of the object at one alpha (0.90 on Sawyer's
 # straight line), a cliff no policy steps across. A geom thinner than CONTACT_FADE_SIZE
 # at its full size (Jaco's 1 mm finger pads) fades over the same fractions of its own
@@ -438,17 +439,15 @@ def contact_strength(thickness: np.ndarray, fade_to: np.ndarray | float = CONTAC
 
 
 def faded_solimp(strength: np.ndarray) -> np.ndarray:
-    """solimp's (dmin, dmax) per geom for a contact at ``strength`` of its full stiffness.
+    """solimp's (dmin, dmax) per geom for a contact at ``strength`` of its full force.
 
-    MuJoCo's constraint stiffness grows as d / (1 - d) (its regulariser is
-    (1 - d) / d times the constraint's inverse mass), so that ratio is what scales
-    linearly; at strength 1 the values are CONTACT_SOLIMP's exactly.
+    MuJoCo's regulariser is (1 - d) / d times the constraint's inverse mass, so a
+    contact applies d times the force of a hard one: d itself scales. (Scaling
+    d / (1 - d) instead kept the ring finger's proximal phalanx at 64 % of its force
+    35 um before it stopped colliding, and the grasp still fell off at one alpha.) At strength 1 the values are CONTACT_SOLIMP's.
     """
     strength = np.asarray(strength, dtype=float)[:, None]
-    full = np.array(CONTACT_SOLIMP[:2])
-    ratio = strength * full / (1.0 - full)
-    faded = np.maximum(ratio / (1.0 + ratio), MIN_IMPEDANCE)
-    return np.where(strength >= 1.0, full, faded)
+    return np.maximum(strength * np.array(CONTACT_SOLIMP[:2]), MIN_IMPEDANCE)
 
 
 def _z_to_many(vectors: np.ndarray) -> np.ndarray:

@@ -138,28 +138,26 @@ def test_continuity(target):
 
 
 @pytest.mark.parametrize("target", ["sawyer", "jaco"])
-def test_contact_stiffness_is_continuous_in_alpha(target):
-    """Along the straight line no geom's contact stiffness jumps: it fades to nothing before the geom stops colliding.
+def test_contact_force_is_continuous_in_alpha(target):
+    """Along the straight line no geom's contact force jumps: it fades to nothing before the geom stops colliding.
 
-    Stiffness is read as MuJoCo uses it, d / (1 - d) of solimp's dmax, zero for a geom that
-    does not collide; a step of 0.001 in alpha may change it by at most 3 % of the full value
+    A contact applies solimp's impedance d times a hard contact's force (zero for a geom that
+    does not collide); a step of 0.001 in alpha may change dmax by at most 3 % of its full value
     (the forearm, which shrinks fastest, fades out over 0.06 of alpha). A switch would be 100 %.
     """
     space = load_space(target)
     table = morph_table(space)
-    full = CONTACT_SOLIMP[1] / (1 - CONTACT_SOLIMP[1])
     grid = np.linspace(0.0, 1.0, 1001)
-    stiffness = []
+    force = []
     for a in grid:
         values = table.evaluate(np.full(space.dim, a))
-        dmax = values["solimp"][:, 1]
-        stiffness.append(values["contact"] * dmax / (1 - dmax) / full)
-    stiffness = np.array(stiffness)
-    # The hand (alpha = 0) and the stock gripper (alpha = 1): every geom at full stiffness or not colliding.
-    assert np.all(np.isin(stiffness[[0, -1]], (0.0, 1.0)))
-    switched = np.any(stiffness[0] != stiffness[-1])
+        force.append(values["contact"] * values["solimp"][:, 1] / CONTACT_SOLIMP[1])
+    force = np.array(force)
+    # The hand (alpha = 0) and the stock gripper (alpha = 1): every geom at full force or not colliding.
+    assert np.all(np.isin(force[[0, -1]], (0.0, 1.0)))
+    switched = np.any(force[0] != force[-1])
     assert switched, "some hand geom must vanish along the line"
-    assert np.abs(np.diff(stiffness, axis=0)).max() <= 0.03
+    assert np.abs(np.diff(force, axis=0)).max() <= 0.03
 
 
 @pytest.mark.parametrize("target", ["sawyer", "jaco"])
