@@ -48,16 +48,17 @@ CONTYPE_OFF = 1 << 30
 # that a run is never continued on other robots without saying so (``herd evolve --accept-morph-change``).
 #   1: a geom collided, at full stiffness, while its smallest half-size was at least 1 mm (the
 #      gripper base cylinder's unused third size entry kept it from ever colliding).
-#   2: contacts fade with the geom's thickness (below).
+#   2: contacts fade with the geom's thickness (below), which counts only the size entries
+#      that bound its type.
 MORPH_VERSION = 2
 # A geom collides while its thickness (its smallest half-size that bounds it: a capsule's
 # radius, a cylinder's radius or half-height, a box's smallest half-side) is at least
 # CONTACT_MIN_SIZE: a shrinking finger would otherwise poke objects with a massless needle.
 # Between CONTACT_MIN_SIZE and CONTACT_FADE_SIZE its contact fades instead of switching:
 # solimp's impedance d, the fraction of the hard constraint's force the contact applies,
-# scales linearly from zero to full. A hard switch
-# made a whole row of phalanges let go of the object at one alpha (0.90 on Sawyer's
-# straight line), a cliff no policy steps across. A geom thinner than CONTACT_FADE_SIZE
+# scales linearly from zero to full. A hard switch made a whole row of phalanges let go
+# of the object at one alpha (0.90 on Sawyer's straight line), a cliff no policy steps
+# across. A geom thinner than CONTACT_FADE_SIZE
 # at its full size (Jaco's 1 mm finger pads) fades over the same fractions of its own
 # thickness, so that it collides at full stiffness on the robot it belongs to.
 CONTACT_MIN_SIZE = 1e-3  # m
@@ -432,7 +433,7 @@ class MorphTable:
 
 
 def contact_strength(thickness: np.ndarray, fade_to: np.ndarray | float = CONTACT_FADE_SIZE) -> np.ndarray:
-    """How much of a geom's contact stiffness is left: 0 at ``fade_to`` x CONTACT_MIN_SIZE / CONTACT_FADE_SIZE
+    """How much of a geom's contact force is left: 0 at ``fade_to`` x CONTACT_MIN_SIZE / CONTACT_FADE_SIZE
     to 1 at ``fade_to`` (CONTACT_FADE_SIZE, or a thinner geom's full thickness) and above."""
     fade_from = np.asarray(fade_to, dtype=float) * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE)
     return np.clip((np.asarray(thickness, dtype=float) - fade_from) / (fade_to - fade_from), 0.0, 1.0)
@@ -444,7 +445,8 @@ def faded_solimp(strength: np.ndarray) -> np.ndarray:
     MuJoCo's regulariser is (1 - d) / d times the constraint's inverse mass, so a
     contact applies d times the force of a hard one: d itself scales. (Scaling
     d / (1 - d) instead kept the ring finger's proximal phalanx at 64 % of its force
-    35 um before it stopped colliding, and the grasp still fell off at one alpha.) At strength 1 the values are CONTACT_SOLIMP's.
+    35 um before it stopped colliding, and the grasp still fell off at one alpha.)
+    At strength 1 the values are CONTACT_SOLIMP's.
     """
     strength = np.asarray(strength, dtype=float)[:, None]
     return np.maximum(strength * np.array(CONTACT_SOLIMP[:2]), MIN_IMPEDANCE)
