@@ -423,9 +423,12 @@ def main() -> int:
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
             versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
-            before = [(name, patience) for v in versions
-                      for name, patience in [(name_of(DEFAULT_CAP, version=v), None)]
-                      + ([(name_of(DEFAULT_CAP, 0, version=v), config.collapse_patience)] if restores else [])][1:]
+            before = []  # the cell's earlier forms, each version's with and without the restore
+            for version in versions:
+                before.append((name_of(DEFAULT_CAP, version=version), None))
+                if restores:
+                    before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
+            before = before[1:]  # the first is the cell itself
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)

@@ -415,10 +415,10 @@ class MorphTable:
         # Each geom's contact fades with its thickness (see CONTACT_MIN_SIZE).
         thickness = np.full(len(self.contact["geoms"]), np.inf)
         np.minimum.at(thickness, self.contact["owner"], v[self.contact["size_index"]])
-        fade_to = self.contact["fade_to"]
-        active = (thickness >= fade_to * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE)).astype(float)
+        fade_from, fade_to = self.contact["fade_from"], self.contact["fade_to"]
+        active = (thickness >= fade_from).astype(float)
         out["contact"] = active
-        strength = contact_strength(thickness, fade_to)
+        strength = np.clip((thickness - fade_from) / (fade_to - fade_from), 0.0, 1.0)
         out["solimp"] = faded_solimp(strength)
         # Explicit contact pairs ignore contype: switch a pair off once either of its geoms
         # vanished, and fade it with the weaker of the two.
@@ -430,13 +430,6 @@ class MorphTable:
         half = v[self.slices[("confinement", "box", "half")][1]:self.slices[("confinement", "box", "half")][2]]
         out["weld"] = np.array([float(np.any(half < CONFINEMENT_FREE))])
         return out
-
-
-def contact_strength(thickness: np.ndarray, fade_to: np.ndarray | float = CONTACT_FADE_SIZE) -> np.ndarray:
-    """How much of a geom's contact force is left: 0 at ``fade_to`` x CONTACT_MIN_SIZE / CONTACT_FADE_SIZE
-    to 1 at ``fade_to`` (CONTACT_FADE_SIZE, or a thinner geom's full thickness) and above."""
-    fade_from = np.asarray(fade_to, dtype=float) * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE)
-    return np.clip((np.asarray(thickness, dtype=float) - fade_from) / (fade_to - fade_from), 0.0, 1.0)
 
 
 def faded_solimp(strength: np.ndarray) -> np.ndarray:
@@ -543,8 +536,10 @@ def _compile(space: ParameterSpace) -> MorphTable:
         thick = np.full(len(contact_geoms), np.inf)
         np.minimum.at(thick, owner, np.maximum(ends, lerp["floor"])[size_index])
         full = np.maximum(full, thick)
+    # Each geom's fade window (see CONTACT_MIN_SIZE): full force from fade_to, none below fade_from.
+    fade_to = np.minimum(full, CONTACT_FADE_SIZE)
     contact = {"geoms": contact_geoms, "size_index": size_index, "owner": owner,
-               "fade_to": np.minimum(full, CONTACT_FADE_SIZE)}
+               "fade_from": fade_to * (CONTACT_MIN_SIZE / CONTACT_FADE_SIZE), "fade_to": fade_to}
     slot = {g: i for i, g in enumerate(contact_geoms)}
     pair_list = hand_base().pairs
     pairs = {"names": [f"P_{a}_{b}" for a, b in pair_list],
