@@ -30,7 +30,7 @@ HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
 ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range",
-            "hold_new_inputs", "collapse_patience", "max_steps", "status", "steps",
+            "hold_new_inputs", "collapse_patience", "exploration_scale", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "morph_versions", "command")
 
@@ -44,11 +44,12 @@ MORPH_TAGS = {2: "fade"}  # version of the evolving robots (models/morph.py MORP
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
               gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0,
-              morph_version: int = 1) -> str:
+              morph_version: int = 1, exploration_scale: float = 1.0) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
     ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
-    run since 0.03 became the default), a collapsed policy put back (``restore3``) and the robots'
-    version where it is not the first (``fade``, :data:`MORPH_TAGS`), none of them in older names."""
+    run since 0.03 became the default), a collapsed policy put back (``restore3``), the robots'
+    version where it is not the first (``fade``, :data:`MORPH_TAGS`) and a carried policy's exploration
+    scale other than 1 (``std0.5``), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
@@ -58,6 +59,7 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
              + ([f"r{sample_range:g}"] if sample_range != UNNAMED_RANGE and method not in STARTS_AT_GOAL else [])
              + ([f"restore{collapse_patience}"] if collapse_patience and method not in STARTS_AT_GOAL else [])
              + ([MORPH_TAGS[morph_version]] if morph_version in MORPH_TAGS else [])
+             + ([f"std{exploration_scale:g}"] if exploration_scale != 1.0 and method != "scratch" else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -192,12 +194,17 @@ def row_folder(row: dict) -> Path:
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
                             sample_range=_sample_range(row), collapse_patience=_collapse_patience(row),
-                            morph_version=_morph_version(row))
+                            morph_version=_morph_version(row), exploration_scale=_exploration_scale(row))
 
 
 def _morph_version(row: dict) -> int:
     """The version of the robots a row ended on (rows before versions were kept: 1)."""
     return (row.get("morph_versions") or [[1, 0]])[-1][0]
+
+
+def _exploration_scale(row: dict) -> float:
+    """A carried policy's exploration scale (rows before the setting, and scratch's fresh policy: 1)."""
+    return 1.0 if row["method"] == "scratch" else row.get("exploration_scale") or 1.0
 
 
 def _robots_cell(row: dict) -> str:
@@ -255,18 +262,20 @@ def write_tables(rows: list[dict]) -> None:
              "the methods that start at the goal). `restore`: after how many batches without a success a collapsed "
              "policy is put back (`--collapse-patience`; off for every row before it). `robots`: the version of the "
              "evolving robots a run trained on (models/morph.py `MORPH_VERSION`; v1: contacts switched off at 1 mm, "
-             "v2: they fade from 3 mm). `alpha reached`: the robot a run ended on, the mean of its D "
+             "v2: they fade from 3 mm). `std`: the factor on the carried policy's exploration std at the start "
+             "(`--exploration-scale`; 1, the expert's own, for every row before it; n/a for scratch). `alpha reached`: the robot a run ended on, the mean of its D "
              "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | robots | seed | cap | "
+             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | robots | std | seed | cap | "
              "status | steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{_restore_cell(r)} | {_robots_cell(r)} | "
+                     f"{'n/a' if r['method'] == 'scratch' else f'{_exploration_scale(r):g}'} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_alpha_cell(row_folder(r))} | {_path_success_cell(row_folder(r))} | "
@@ -393,6 +402,9 @@ def main() -> int:
     parser.add_argument("--collapse-patience", type=int, default=None,
                         help="batches without a success after which a collapsed policy is put back (herd evolve "
                              "--collapse-patience; default 3); 0 resumes the runs before the option, in their folders")
+    parser.add_argument("--exploration-scale", type=float, default=None,
+                        help="factor on the carried policy's exploration std at the start (herd evolve "
+                             "--exploration-scale; default 1, the expert's own)")
     parser.add_argument("--accept-morph-change", action="store_true",
                         help="continue a cell's capped run made on an older version of the robots (herd evolve "
                              "--accept-morph-change) where the cell has none on today's")
@@ -414,12 +426,14 @@ def main() -> int:
                                         hold_new_inputs=False if args.free_inputs else None,
                                         gate_robots=args.gate_robots, sample_range=args.sample_range,
                                         collapse_patience=args.collapse_patience,
+                                        exploration_scale=args.exploration_scale,
                                         accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
             name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
-                sample_range=config.sample_range, collapse_patience=patience, morph_version=version)
+                sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
+                exploration_scale=config.exploration_scale)
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
             versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
@@ -446,7 +460,9 @@ def main() -> int:
                        + (" --resume --accept-morph-change" if args.accept_morph_change and continues else "")
                        + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
                           f" --collapse-patience {config.collapse_patience}"
-                          if method not in STARTS_AT_GOAL else ""))  # explicit: defaults change, rows must not
+                          if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
+                       + (f" --exploration-scale {config.exploration_scale:g}"
+                          if config.exploration_scale != 1.0 and method != "scratch" else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
@@ -455,7 +471,8 @@ def main() -> int:
                               and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
                               and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row)
                               and _collapse_patience(r) == _collapse_patience(row)
-                              and _morph_version(r) == _morph_version(row))
+                              and _morph_version(r) == _morph_version(row)
+                              and _exploration_scale(r) == _exploration_scale(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

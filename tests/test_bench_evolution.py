@@ -112,3 +112,13 @@ def test_the_robots_version_names_the_folders_after_the_first():
                                                      collapse_patience=3, max_steps=2_400_000, morph_version=version)
     assert name(1) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-cap2400k-seed0"
     assert name(2) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0"
+
+
+def test_the_exploration_scale_names_the_folders_of_carried_policies():
+    name = lambda method, scale: bench_evolution.cell_name("sawyer", method, None, "default", 0, "l2",  # noqa: E731
+                                                           held=method != "scratch", gate_robots="alpha", sample_range=0.03,
+                                                           collapse_patience=3, morph_version=2, exploration_scale=scale)
+    assert name("linear", 1.0) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-seed0"
+    assert name("linear", 0.5) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-std0.5-seed0"
+    assert name("finetune", 0.5) == "sawyer-finetune-default-l2-held-fade-std0.5-seed0"
+    assert name("scratch", 0.5) == "sawyer-scratch-default-l2-fade-seed0"  # a fresh policy: nothing carried

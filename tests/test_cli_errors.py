@@ -43,6 +43,7 @@ CASES = {
     "evolve resuming a damaged checkpoint": lambda f: ["evolve", "--preset", "quick", "--json", "--run-dir", str(f["run"]),
                                                        "--resume", "--no-render"],
     "evolve with a negative step": lambda f: ["evolve", "--preset", "quick", "--json", "--step", "-1"],
+    "evolve with no exploration": lambda f: ["evolve", "--preset", "quick", "--json", "--exploration-scale", "0"],
     "evolve from a policy that is not one": lambda f: ["evolve", "--preset", "quick", "--json", "--initial-policy",
                                                        str(f["junk"]), "--run-dir", str(f["run"] / "new")],
     "render alphas not numbers": lambda f: ["render", "--alphas", "0,half,1"],
@@ -59,6 +60,7 @@ SAYS = {
     "scene folder without a sequence": "meta.yml",
     "policy that is not one": "not a safetensors policy file",
     "evolve with a negative step": "step",
+    "evolve with no exploration": "exploration_scale",
     "render alphas not numbers": "half",
 }
 

@@ -194,6 +194,29 @@ def test_the_mean_gate_passes_a_robot_whose_mean_succeeds_where_sampled_actions_
     assert mean["npg_updates"] == 0 and mean["gate"] == "mean"
 
 
+def test_exploration_scale_narrows_the_carried_policys_noise_once_at_the_start(tmp_path):
+    """The noise that ruins every sampled grasp (the mean gate's test), narrowed by --exploration-scale: the
+    sampled gate passes the probe on the policy itself, and the run keeps the narrowed std."""
+    import torch
+
+    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.policies import load_policy, save_policy
+
+    noisy = load_policy(shipped_expert("008_pudding_box_synthetic", "sawyer"))
+    with torch.no_grad():
+        noisy.log_std.fill_(0.5)  # std 1.6: no sampled episode grasps (see the mean gate's test)
+    save_policy(noisy, tmp_path / "noisy.safetensors")
+    run_dir = tmp_path / "narrowed"
+    result = evolve(_quick(run_dir, max_steps=1, exploration_scale=0.06, initial_policy=str(tmp_path / "noisy.safetensors")))
+    with open(run_dir / PROGRESS, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert result["rounds"] == 1 and result["npg_updates"] == 0 and float(rows[0]["success_rate"]) >= 0.667
+    carried = load_policy(run_dir / "policy.safetensors")
+    np.testing.assert_allclose(carried.log_std.detach().numpy(), 0.5 + np.log(0.06))
+    with pytest.raises(ValueError, match="exploration_scale"):
+        evolve(_quick(run_dir, max_steps=2, resume=True, initial_policy=str(tmp_path / "noisy.safetensors")))
+
+
 def test_a_capped_run_resumed_under_a_larger_cap_goes_on_from_where_it_stopped(reference, tmp_path):
     import shutil
 

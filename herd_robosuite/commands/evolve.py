@@ -18,7 +18,8 @@ def _evolve(args: argparse.Namespace) -> int:
         step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
         jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
-        gate=args.gate, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
+        gate=args.gate, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience,
+        exploration_scale=args.exploration_scale, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         hold_new_inputs=args.hold_new_inputs,
         workers=args.workers, backend=args.backend, resume=args.resume,
@@ -88,6 +89,10 @@ def register(subparsers) -> None:
     ev.add_argument("--collapse-patience", type=int,
                     help="batches in a row without a success on alpha and ahead of it after which the round's "
                          "best-measured policy is put back (default 3; 0: never)")
+    ev.add_argument("--exploration-scale", type=float,
+                    help="factor on the carried policy's exploration std at the start (default 1: the expert's; "
+                         "its noise, set to learn the grasp from nothing, breaks grasps the policy holds on the "
+                         "robots where the hand's contacts thin)")
     ev.add_argument("--episodes", type=int, help="episodes per NPG batch (Table 3: 12)")
     ev.add_argument("--step-size", type=float, help="NPG normalised step (paper 1e-4, default 0.1)")
     ev.add_argument("--eval-episodes", type=int, help="deterministic episodes of the evaluation on the target robot")

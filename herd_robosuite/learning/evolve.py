@@ -63,6 +63,17 @@ with the action noise). A measurement that fails is followed by sampled episodes
 on the drawn robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
 
+**Exploration of a carried policy** (``exploration_scale``, 1 by default: the
+expert's own std). The expert's noise was set to learn the grasp from nothing;
+carried to where the hand's contacts thin, the same noise breaks grasps the
+policy's mean holds, and the sampled gate then measures the noise. At alpha
+0.754 of the Sawyer line (version 2 of the robots), the round's best policy
+succeeded in 8 of 24 sampled episodes at its own std, 18 at half of it and 22 at
+a quarter, and its mean action succeeded; 12-episode measurements at 0.3 pass
+8 of 12 about once in 20 tries, so rounds passed on luck and the policy's
+success along the path fell to what luck carried. The factor shifts the carried
+policy's log-std once, at the start; NPG trains it from there.
+
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
 and the synchronised joints' readings are constant on the hand, so the carried
 policy learned without them. While it trains along the path their first-layer
@@ -156,6 +167,9 @@ class EvolveConfig:
     :param collapse_patience: batches in a row without a success on alpha and ahead of it, in a
         round whose best-measured policy succeeded there, after which that policy is put back
         (module docstring; 0: never).
+    :param exploration_scale: factor on a carried policy's exploration std when the run starts
+        (1: the expert's own; every method but ``scratch``, whose fresh policy has its own; module
+        docstring).
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
@@ -190,6 +204,7 @@ class EvolveConfig:
     gate: str = "sampled"
     gate_robots: str = "alpha"
     collapse_patience: int = 3
+    exploration_scale: float = 1.0
     episodes: int = 12
     horizon: int = 200
     step_size: float = 0.1
@@ -216,6 +231,8 @@ class EvolveConfig:
             (self.step > 0, f"the step must be > 0, got {self.step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
             (self.collapse_patience >= 0, f"collapse_patience must be >= 0, got {self.collapse_patience}"),
+            (np.isfinite(self.exploration_scale) and self.exploration_scale > 0,
+             f"exploration_scale must be a positive number, got {self.exploration_scale}"),
             (0 < self.range_shrink <= 1, f"range_shrink must lie in (0, 1], got {self.range_shrink}"),
             (0 < self.success_threshold <= 1 and 0 < self.goal_success <= 1, "success thresholds must lie in (0, 1]"),
             (self.jacobian_samples >= self.episodes >= 1,
@@ -233,7 +250,7 @@ class EvolveConfig:
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
                  "gate", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
-                 "hold_new_inputs")
+                 "hold_new_inputs", "exploration_scale")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
     # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.)
     PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood", "collapse_patience": 0}
@@ -347,6 +364,10 @@ class Evolution:
         if (policy.obs_dim, policy.act_dim) != (description.obs_dim, description.act_dim):
             raise ValueError(f"{path} maps {policy.obs_dim} observations to {policy.act_dim} actions; the "
                              f"{cfg.target} robot has {description.obs_dim} and {description.act_dim}")
+        if cfg.exploration_scale != 1.0:
+            with torch.no_grad():
+                policy.log_std.add_(float(np.log(cfg.exploration_scale)))
+                policy.clamp_log_std_()
         return policy
 
     def _build(self) -> None:
@@ -648,7 +669,7 @@ class Evolution:
             "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
-            "morph_versions": st.morph_versions,
+            "exploration_scale": cfg.exploration_scale, "morph_versions": st.morph_versions,
             "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
