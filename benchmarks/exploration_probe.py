@@ -1,8 +1,9 @@
 """How much of a carried policy's failure on its robot is exploration noise.
 
 Loads an evolution run's policy from its checkpoint (the round's best-measured
-one with ``--kept``, else the current one), and measures it on the robot the run
-stands on (or ``--alpha``): sampled episodes at its own std and at narrower ones
+one with ``--kept``, else the current one), or a saved policy file (with
+``--alpha`` and ``--target``), and measures it on the robot the run stands on (or
+``--alpha``): sampled episodes at its own std and at narrower ones
 (the log-std shifted by log of each scale), and its mean action. Every episode
 starts from the demonstration's initial state, as the evolution's measurements do::
 
@@ -10,7 +11,8 @@ starts from the demonstration's initial state, as the evolution's measurements d
         benchmarks/results/evolution_runs/sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0 \\
         --kept --alpha 0.7542032219501575 --scales 1,0.5,0.25 --episodes 24 --workers 2
 
-prints one JSON line per measurement. A policy whose mean succeeds while its
+prints one JSON line per measurement (the expert on the hand:
+``python benchmarks/exploration_probe.py tasks/data/experts/008_pudding_box_synthetic/sawyer/policy.safetensors --alpha 0``). A policy whose mean succeeds while its
 sampled episodes fail is held back by the gate (``herd evolve --gate sampled``)
 for its noise, not for what it does (README, Evolution).
 """
@@ -46,8 +48,9 @@ def checkpoint_policy(run_dir: Path, kept: bool):
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("run_dir", type=Path)
+    parser.add_argument("source", type=Path, help="an evolution run folder, or a policy file")
     parser.add_argument("--kept", action="store_true", help="the round's best-measured policy, not the current one")
+    parser.add_argument("--target", default="sawyer", help="a policy file's target robot (a run says its own)")
     parser.add_argument("--alpha", type=float, help="every parameter at this value (default: where the run stands)")
     parser.add_argument("--scales", default="1,0.5,0.25", help="factors on the policy's std, comma-separated")
     parser.add_argument("--episodes", type=int, default=24)
@@ -64,12 +67,21 @@ def main() -> int:
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
-    policy, alpha, target, scene = checkpoint_policy(args.run_dir, args.kept)
+    if args.source.is_dir():
+        policy, alpha, target, scene = checkpoint_policy(args.source, args.kept)
+    else:
+        from herd_robosuite.learning.policies import load_policy
+        from herd_robosuite.models.space import load_space
+
+        if args.alpha is None:
+            parser.error("a policy file needs --alpha (a run folder says where it stands)")
+        policy, target, scene = load_policy(args.source), args.target, None
+        alpha = np.zeros(load_space(target).dim)
     if args.alpha is not None:
         alpha = np.full(alpha.shape, args.alpha)
     factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in alpha))
     own = policy.log_std.detach().clone()
-    where = {"run": args.run_dir.name, "kept": args.kept, "alpha_mean": round(float(alpha.mean()), 6)}
+    where = {"source": args.source.name, "kept": args.kept, "alpha_mean": round(float(alpha.mean()), 6)}
     for scale in scales:
         with torch.no_grad():
             policy.log_std.copy_(own + math.log(scale))
