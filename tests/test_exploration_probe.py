@@ -23,11 +23,12 @@ committed_run = pytest.mark.skipif(not (RUN / "evolution.safetensors").exists(),
 @committed_run
 def test_the_checkpoints_current_policy_is_the_runs_policy_and_the_kept_one_another():
     current, alpha, target, scene = exploration_probe.checkpoint_policy(RUN, kept=False)
-    kept, alpha_kept, _, _ = exploration_probe.checkpoint_policy(RUN, kept=True)
     saved = load_policy(RUN / POLICY)
-    assert target == "sawyer" and alpha.shape == (40,) and np.array_equal(alpha, alpha_kept)
+    assert target == "sawyer" and alpha.shape == (40,)
     for name, value in saved.state_dict().items():
         assert torch.equal(current.state_dict()[name], value), name
+    kept, alpha_kept, _, _ = exploration_probe.checkpoint_policy(RUN, kept=True)  # the run stands mid-round
+    assert np.array_equal(alpha, alpha_kept)
     assert any(not torch.equal(kept.state_dict()[n], v) for n, v in current.state_dict().items())
 
 
