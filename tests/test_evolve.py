@@ -130,6 +130,8 @@ def test_bad_settings_are_refused_before_anything_runs(tmp_path):
         config_from_preset("quick", run_dir=str(tmp_path), step_metric="l1")
     with pytest.raises(ValueError, match="preset"):
         config_from_preset("fastest", run_dir=str(tmp_path))
+    with pytest.raises(ValueError, match="fresh policy"):
+        config_from_preset("quick", run_dir=str(tmp_path), method="scratch", exploration_scale=0.5)
     from herd_robosuite.cli import main
 
     assert main(["evolve", "--preset", "quick", "--run-dir", str(tmp_path), "--step", "-1"]) == 2

@@ -67,11 +67,11 @@ the test, then a sampled batch when it fails.
 expert's own std). The expert's noise was set to learn the grasp from nothing;
 carried to where the hand's contacts thin, the same noise breaks grasps the
 policy's mean holds, and the sampled gate then measures the noise. At alpha
-0.754 of the Sawyer line (version 2 of the robots), the round's best policy
-succeeded in 8 of 24 sampled episodes at its own std, 18 at half of it and 22 at
-a quarter, and its mean action succeeded; 12-episode measurements at 0.3 pass
-8 of 12 about once in 20 tries, so rounds passed on luck and the policy's
-success along the path fell to what luck carried. The factor shifts the carried
+0.754 of the Sawyer line (version 2 of the robots), the policy that passed it
+succeeded in 9 of 24 sampled episodes at its own std, 21 at half of it and 23 at
+a quarter, and its mean action succeeded (``benchmarks/exploration_probe.py``);
+a policy at 0.4 passes 8 of 12 about once in 17 measurements, so rounds passed
+on luck and the policy's success along the path fell to what luck carried. The factor shifts the carried
 policy's log-std once, at the start; NPG trains it from there.
 
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
@@ -243,6 +243,9 @@ class EvolveConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(message)
+        if self.method == "scratch" and self.exploration_scale != 1.0:
+            raise ValueError("exploration_scale narrows a carried policy's noise; scratch trains a fresh policy "
+                             "with its own")
         if self.method == "scratch":
             self.hold_new_inputs = False  # a fresh policy has no inputs it learned without
 
