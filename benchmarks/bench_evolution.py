@@ -203,8 +203,8 @@ def _morph_version(row: dict) -> int:
 
 
 def _exploration_scale(row: dict) -> float:
-    """A carried policy's exploration scale (rows before the setting, and scratch's fresh policy: 1)."""
-    return 1.0 if row["method"] == "scratch" else row.get("exploration_scale") or 1.0
+    """A row's exploration scale (rows before the setting: 1; scratch refuses any other)."""
+    return row.get("exploration_scale") or 1.0
 
 
 def _robots_cell(row: dict) -> str:
@@ -461,8 +461,7 @@ def main() -> int:
                        + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
                           f" --collapse-patience {config.collapse_patience}"
                           if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
-                       + (f" --exploration-scale {config.exploration_scale:g}"
-                          if config.exploration_scale != 1.0 and method != "scratch" else ""))
+                       + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))

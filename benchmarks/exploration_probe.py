@@ -41,7 +41,7 @@ def checkpoint_policy(run_dir: Path, kept: bool):
     prefix = "kept.policy." if kept else "policy."
     if not any(k.startswith(prefix) for k in tensors):
         raise SystemExit(f"exploration_probe: error: {run_dir / CHECKPOINT} keeps no policy of its round")
-    policy = GaussianMLPPolicy.from_config(meta["policy_config"])
+    policy = GaussianMLPPolicy.from_config((meta["kept"] if kept else meta)["policy_config"])
     policy.load_state_dict({k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)})
     return policy, np.asarray(meta["state"]["alpha"]), meta["config"]["target"], meta["config"]["scene"]
 

@@ -71,8 +71,9 @@ policy's mean holds, and the sampled gate then measures the noise. At alpha
 succeeded in 9 of 24 sampled episodes at its own std, 21 at half of it and 23 at
 a quarter, and its mean action succeeded (``benchmarks/exploration_probe.py``);
 a policy at 0.4 passes 8 of 12 about once in 17 measurements, so rounds passed
-on luck and the policy's success along the path fell to what luck carried. The factor shifts the carried
-policy's log-std once, at the start; NPG trains it from there.
+on luck and the policy's success along the path fell to what luck carried. The
+factor shifts the carried policy's log-std once, at the start; NPG trains it
+from there.
 
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
 and the synchronised joints' readings are constant on the hand, so the carried
