@@ -1,4 +1,4 @@
-"""How much of a carried policy's failure on its robot is exploration noise.
+"""A carried policy where its run stands: how much of its failure is exploration noise, and where DEPS would steer.
 
 Loads an evolution run's policy from its checkpoint (the round's best-measured
 one with ``--kept``, else the current one), or a saved policy file (with
@@ -15,6 +15,19 @@ prints one JSON line per measurement (the expert on the hand:
 ``python benchmarks/exploration_probe.py tasks/data/experts/008_pudding_box_synthetic/sawyer/policy.safetensors --alpha 0``). A policy whose mean succeeds while its
 sampled episodes fail is held back by the gate (``herd evolve --gate sampled``)
 for its noise, not for what it does (README, Evolution).
+
+With ``--jacobian N`` it also fits, as a ``deps`` run would on that robot, the
+least-squares slope of episode success against the robot parameters from N
+sampled episodes (the first 12 on the robot itself, the rest on robots drawn up
+to the run's sample range ahead, ``herd_robosuite.deps``), and prints the
+parameters with the steepest falls and those the DEPS direction would hold back;
+``--jacobian-mean`` takes the policy's mean action instead, as ``herd evolve --gate
+mean`` does. At a cliff of the straight line it says whether DEPS would have
+steered around it (README, Evolution)::
+
+    python benchmarks/exploration_probe.py \\
+        benchmarks/results/evolution_runs/sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0 \\
+        --kept --alpha 0.7542032219501575 --scales 1 --episodes 1 --jacobian 72 --jacobian-mean --seed 1
 """
 from __future__ import annotations
 
@@ -24,6 +37,7 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import NamedTuple
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -31,8 +45,18 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 
-def checkpoint_policy(run_dir: Path, kept: bool):
-    """The run's current policy, or with ``kept`` the round's best-measured one, and the run's alpha and target."""
+class RunPolicy(NamedTuple):
+    """A policy of a run's checkpoint, and where the run stands."""
+
+    policy: object
+    alpha: np.ndarray
+    target: str
+    scene: str | None
+    sample_range: float  # how far ahead the run now draws robots (its r, shrunk by every passing batch)
+
+
+def checkpoint_policy(run_dir: Path, kept: bool) -> RunPolicy:
+    """The run's current policy, or with ``kept`` the round's best-measured one, and where the run stands."""
     from herd_robosuite.learning.evolve import CHECKPOINT
     from herd_robosuite.learning.policies import GaussianMLPPolicy
     from herd_robosuite.learning.serialization import read_tensors
@@ -43,7 +67,42 @@ def checkpoint_policy(run_dir: Path, kept: bool):
         raise SystemExit(f"exploration_probe: error: {run_dir / CHECKPOINT} keeps no policy of its round")
     policy = GaussianMLPPolicy.from_config((meta["kept"] if kept else meta)["policy_config"])
     policy.load_state_dict({k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)})
-    return policy, np.asarray(meta["state"]["alpha"]), meta["config"]["target"], meta["config"]["scene"]
+    return RunPolicy(policy, np.asarray(meta["state"]["alpha"]), meta["config"]["target"], meta["config"]["scene"],
+                     float(meta["state"]["sample_range"]))
+
+
+def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str], steepest: int = 6) -> dict:
+    """The parameters whose advance costs the most success, and those DEPS's direction holds back
+    (its component set to 0: the slope outweighs the straight line's pull; ``deps.direction``)."""
+    from herd_robosuite import deps
+
+    goal = np.ones_like(alpha)
+    heading = deps.direction(alpha, goal, jacobian, 1.0)
+    order = np.argsort(jacobian)
+    return {"steepest_falls": [[names[i], round(float(jacobian[i]), 2)] for i in order[:steepest] if jacobian[i] < 0],
+            "held_back": [names[i] for i in np.flatnonzero((heading == 0) & (alpha < goal))],
+            "jacobian_norm": round(float(np.linalg.norm(jacobian)), 3)}
+
+
+def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_episodes: int, seed: int,
+                    workers: int, on_alpha: int = 12, deterministic: bool = False) -> dict:
+    """Success on ``on_alpha`` episodes at ``alpha`` and ``n_episodes - on_alpha`` on robots drawn ahead of it
+    within ``sample_range`` (``deps.neighbours``), and its least-squares Jacobian; sampled actions, or with
+    ``deterministic`` the policy's mean (``herd evolve --gate mean``: success then varies with the robot alone)."""
+    from herd_robosuite import deps
+    from herd_robosuite.learning.sampler import Sampler
+
+    on_alpha = min(on_alpha, n_episodes)
+    rng = np.random.default_rng([seed, 2])
+    robots = np.vstack([np.tile(alpha, (on_alpha, 1)),
+                        deps.neighbours(alpha, np.ones_like(alpha), sample_range, n_episodes - on_alpha, rng)])
+    with Sampler(factory, n_workers=workers) as sampler:
+        episodes = sampler.sample(policy, n_episodes=n_episodes, seed=seed, horizon=200,
+                                  deterministic=deterministic, episode_start=lambda index: (0, 0), episode_alpha=lambda index: robots[index])
+    success = np.array([float(ep.success) for ep in episodes])
+    jacobian, _ = deps.fit_jacobian(robots - alpha, success)
+    return {"jacobian": jacobian, "success_on_alpha": float(success[:on_alpha].mean()),
+            "success_ahead": float(success[on_alpha:].mean()) if n_episodes > on_alpha else None}
 
 
 def main() -> int:
@@ -56,6 +115,12 @@ def main() -> int:
     parser.add_argument("--episodes", type=int, default=24)
     parser.add_argument("--seed", type=int, default=777)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--jacobian", type=int, default=0, metavar="N",
+                        help="also fit DEPS's Jacobian there from N sampled episodes (0: not)")
+    parser.add_argument("--jacobian-mean", action="store_true",
+                        help="the Jacobian's episodes take the policy's mean action, as under herd evolve --gate mean")
+    parser.add_argument("--sample-range", type=float,
+                        help="how far ahead the Jacobian's robots are drawn (default: the run's r; 0.03, herd evolve's default, for a file)")
     args = parser.parse_args()
     try:
         scales = [float(s) for s in args.scales.split(",")]
@@ -63,19 +128,21 @@ def main() -> int:
         parser.error(f"--scales takes numbers separated by commas, got {args.scales!r}")
     if not all(math.isfinite(s) and s > 0 for s in scales):
         parser.error(f"every scale must be a positive number, got {args.scales!r}")
+    if args.jacobian < 0 or (args.sample_range is not None and not (math.isfinite(args.sample_range) and args.sample_range > 0)):
+        parser.error("--jacobian takes a number of episodes >= 0 and --sample-range a positive number")
 
     from herd_robosuite.learning.evaluation import evaluate_policy
     from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
     if args.source.is_dir():
-        policy, alpha, target, scene = checkpoint_policy(args.source, args.kept)
+        policy, alpha, target, scene, sample_range = checkpoint_policy(args.source, args.kept)
     else:
         from herd_robosuite.learning.policies import load_policy
         from herd_robosuite.models.space import load_space
 
         if args.alpha is None:
             parser.error("a policy file needs --alpha (a run folder says where it stands)")
-        policy, target, scene = load_policy(args.source), args.target, None
+        policy, target, scene, sample_range = load_policy(args.source), args.target, None, 0.03
         alpha = np.zeros(load_space(target).dim)
     if args.alpha is not None:
         alpha = np.full(alpha.shape, args.alpha)
@@ -91,6 +158,19 @@ def main() -> int:
                           "episodes": result["episodes"]}), flush=True)
     mean = evaluate_policy(policy, factory, n_episodes=1, deterministic=True, start_state=0, n_workers=1)
     print(json.dumps({**where, "mean_action_success": mean["success"]}), flush=True)
+    if args.jacobian:
+        from herd_robosuite.models.space import load_space
+
+        with torch.no_grad():
+            policy.log_std.copy_(own)
+        sample_range = args.sample_range or sample_range
+        # As herd evolve measures: 12 sampled episodes on alpha, or the mean action's one (its episodes are all the same).
+        fit = fit_jacobian_at(policy, factory, alpha, sample_range, args.jacobian, args.seed, args.workers,
+                              on_alpha=1 if args.jacobian_mean else 12, deterministic=args.jacobian_mean)
+        print(json.dumps({**where, "jacobian_episodes": args.jacobian, "jacobian_actions":
+                          "mean" if args.jacobian_mean else "sampled", "sample_range": sample_range,
+                          "success_on_alpha": fit["success_on_alpha"], "success_ahead": fit["success_ahead"],
+                          **summarise_jacobian(fit["jacobian"], alpha, list(load_space(target).names))}), flush=True)
     return 0
 
 

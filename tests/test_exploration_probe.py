@@ -1,4 +1,5 @@
-"""benchmarks/exploration_probe.py reads the policy a run's checkpoint holds, current or kept."""
+"""benchmarks/exploration_probe.py reads the policy a run's checkpoint holds, current or kept, and fits DEPS's Jacobian there."""
+import csv
 import importlib.util
 from pathlib import Path
 
@@ -22,12 +23,12 @@ committed_run = pytest.mark.skipif(not (RUN / "evolution.safetensors").exists(),
 
 @committed_run
 def test_the_checkpoints_current_policy_is_the_runs_policy_and_the_kept_one_another():
-    current, alpha, target, scene = exploration_probe.checkpoint_policy(RUN, kept=False)
+    current, alpha, target, scene, sample_range = exploration_probe.checkpoint_policy(RUN, kept=False)
     saved = load_policy(RUN / POLICY)
-    assert target == "sawyer" and alpha.shape == (40,)
+    assert target == "sawyer" and alpha.shape == (40,) and 0 < sample_range <= 0.03
     for name, value in saved.state_dict().items():
         assert torch.equal(current.state_dict()[name], value), name
-    kept, alpha_kept, _, _ = exploration_probe.checkpoint_policy(RUN, kept=True)  # the run stands mid-round
+    kept, alpha_kept, *_ = exploration_probe.checkpoint_policy(RUN, kept=True)  # the run stands mid-round
     assert np.array_equal(alpha, alpha_kept)
     assert any(not torch.equal(kept.state_dict()[n], v) for n, v in current.state_dict().items())
 
@@ -40,3 +41,34 @@ def test_a_checkpoint_without_a_kept_policy_says_so(tmp_path):
     write_tensors(tmp_path / "evolution.safetensors", {k: v for k, v in tensors.items() if not k.startswith("kept.")}, meta)
     with pytest.raises(SystemExit, match="keeps no policy"):
         exploration_probe.checkpoint_policy(tmp_path, kept=True)
+
+
+def test_the_summary_names_the_steepest_fall_and_holds_it_back():
+    names = [f"p{i}" for i in range(40)]
+    alpha = np.full(40, 0.75)
+    jacobian = np.full(40, 0.5)
+    jacobian[31] = -50.0  # one parameter whose advance costs the success
+    summary = exploration_probe.summarise_jacobian(jacobian, alpha, names)
+    assert summary["steepest_falls"] == [["p31", -50.0]]  # no other slope is negative
+    assert summary["held_back"] == ["p31"]
+    alpha[31] = 1.0  # at its goal: nothing to hold back
+    assert exploration_probe.summarise_jacobian(jacobian, alpha, names)["held_back"] == []
+
+
+@committed_run
+def test_the_jacobian_is_fitted_on_episodes_at_alpha_and_ahead_of_it():
+    from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+
+    policy, alpha, target, scene, sample_range = exploration_probe.checkpoint_policy(RUN, kept=True)
+    factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in alpha))
+    fit = exploration_probe.fit_jacobian_at(policy, factory, alpha, sample_range, n_episodes=3, seed=0, workers=1,
+                                            on_alpha=1)
+    assert fit["jacobian"].shape == (40,) and np.all(np.isfinite(fit["jacobian"]))
+    assert fit["success_on_alpha"] in (0.0, 1.0) and 0.0 <= fit["success_ahead"] <= 1.0
+    # The kept policy passed the round before (path.csv's last row); its mean action succeeds there.
+    with open(RUN / "path.csv") as f:
+        passed = np.array([float(v) for v in list(csv.reader(f))[-1][5:]])
+    factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in passed))
+    mean = exploration_probe.fit_jacobian_at(policy, factory, passed, sample_range, n_episodes=2, seed=0, workers=1,
+                                             on_alpha=1, deterministic=True)
+    assert mean["success_on_alpha"] == 1.0

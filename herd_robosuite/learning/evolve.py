@@ -59,7 +59,10 @@ episodes NPG can learn from, so nothing is paid twice. ``mean`` (an option
 with its own rows in the results): the policy's mean action on the same 12
 robots decides, the policy as it is deployed, and the Jacobian's signal is
 deterministic too (72 episodes whose success varies with the robot alone, not
-with the action noise). A measurement that fails is followed by sampled episodes
+with the action noise). At the straight line's cliff on the Sawyer (version 2 of the robots,
+alpha 0.754, the little finger's contacts fading), three mean-action Jacobians of 72 episodes
+put ``lf_shape`` first or second among the steepest falls and held it back; of three sampled
+ones, one did (``benchmarks/exploration_probe.py --jacobian``; README, Evolution). A measurement that fails is followed by sampled episodes
 on the drawn robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
 
