@@ -58,15 +58,14 @@ class RunPolicy(NamedTuple):
 def checkpoint_policy(run_dir: Path, kept: bool) -> RunPolicy:
     """The run's current policy, or with ``kept`` the round's best-measured one, and where the run stands."""
     from herd_robosuite.learning.evolve import CHECKPOINT
-    from herd_robosuite.learning.policies import GaussianMLPPolicy
     from herd_robosuite.learning.serialization import read_tensors
+    from herd_robosuite.learning.train import restore_policy
 
     tensors, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")
     prefix = "kept.policy." if kept else "policy."
     if not any(k.startswith(prefix) for k in tensors):
         raise SystemExit(f"exploration_probe: error: {run_dir / CHECKPOINT} keeps no policy of its round")
-    policy = GaussianMLPPolicy.from_config((meta["kept"] if kept else meta)["policy_config"])
-    policy.load_state_dict({k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)})
+    policy = restore_policy(tensors, (meta["kept"] if kept else meta)["policy_config"], prefix=prefix)
     return RunPolicy(policy, np.asarray(meta["state"]["alpha"]), meta["config"]["target"], meta["config"]["scene"],
                      float(meta["state"]["sample_range"]))
 

@@ -173,12 +173,20 @@ def learner_state(policy: GaussianMLPPolicy, baseline: ValueBaseline) -> tuple[d
     return tensors, {"policy_config": policy.config(), "baseline_adam": adam_meta}
 
 
+def restore_policy(tensors: dict, policy_config: dict, policy: GaussianMLPPolicy | None = None,
+                   prefix: str = "policy.") -> GaussianMLPPolicy:
+    """The policy whose tensors a checkpoint holds under ``prefix``: loaded into ``policy``, or into a new
+    one where there is none or the checkpoint's architecture (``policy_config``) differs."""
+    if policy is None or policy_config != policy.config():
+        policy = GaussianMLPPolicy.from_config(policy_config)
+    policy.load_state_dict({k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)})
+    return policy
+
+
 def restore_learner(tensors: dict, meta: dict, policy: GaussianMLPPolicy, baseline: ValueBaseline) -> GaussianMLPPolicy:
     """Load :func:`learner_state`'s output into ``baseline`` and a policy; returns the policy
     (``policy`` itself, or a new one where the checkpoint's architecture differs)."""
-    if meta["policy_config"] != policy.config():
-        policy = GaussianMLPPolicy.from_config(meta["policy_config"])
-    policy.load_state_dict({k[7:]: v for k, v in tensors.items() if k.startswith("policy.")})
+    policy = restore_policy(tensors, meta["policy_config"], policy)
     baseline.load_state_dict({k[9:]: v for k, v in tensors.items() if k.startswith("baseline.")})
     baseline.load_optimizer_tensors(
         {k[14:]: v for k, v in tensors.items() if k.startswith("baseline_adam.")}, meta["baseline_adam"])
