@@ -29,7 +29,7 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "gate_robots", "sample_range",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "step_metric", "gate", "gate_robots", "sample_range",
             "hold_new_inputs", "collapse_patience", "exploration_scale", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "morph_versions", "command")
@@ -44,16 +44,19 @@ MORPH_TAGS = {2: "fade"}  # version of the evolving robots (models/morph.py MORP
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
               gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0,
-              morph_version: int = 1, exploration_scale: float = 1.0) -> str:
+              morph_version: int = 1, exploration_scale: float = 1.0, jacobian_actions: str | None = None) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
     ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
     run since 0.03 became the default), a collapsed policy put back (``restore3``), the robots'
     version where it is not the first (``fade``, :data:`MORPH_TAGS`) and a carried policy's exploration
-    scale other than 1 (``std0.5``), none of them in older names."""
+    scale other than 1 (``std0.5``), and a ``deps`` Jacobian on the mean action under the sampled gate
+    (``jac-mean``), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
-    parts = ([target, method] + ([jacobian] if method == "deps" else []) + [preset, metric]
+    mean_jacobian = method == "deps" and jacobian_actions == "mean" and gate != "mean"  # gate-mean implies it
+    parts = ([target, method] + ([jacobian] if method == "deps" else []) + (["jac-mean"] if mean_jacobian else [])
+             + [preset, metric]
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
              + ([f"r{sample_range:g}"] if sample_range != UNNAMED_RANGE and method not in STARTS_AT_GOAL else [])
@@ -194,7 +197,15 @@ def row_folder(row: dict) -> Path:
                             row["step_metric"], row.get("gate") or "sampled", row["max_steps"],
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
                             sample_range=_sample_range(row), collapse_patience=_collapse_patience(row),
-                            morph_version=_morph_version(row), exploration_scale=_exploration_scale(row))
+                            morph_version=_morph_version(row), exploration_scale=_exploration_scale(row),
+                            jacobian_actions=_jacobian_actions(row))
+
+
+def _jacobian_actions(row: dict) -> str | None:
+    """A ``deps`` row's Jacobian actions (rows before the setting: the gate's); None for the other methods."""
+    if row["method"] != "deps":
+        return None
+    return row.get("jacobian_actions") or row.get("gate") or "sampled"
 
 
 def _morph_version(row: dict) -> int:
@@ -254,7 +265,8 @@ def write_tables(rows: list[dict]) -> None:
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
-             "(`herd evolve --gate`). `new inputs`: the carried policy's weights on the inputs idle on the hand "
+             "(`herd evolve --gate`). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
+             "action (`--jacobian-actions`; the gate's actions for every row before it). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
@@ -272,7 +284,8 @@ def write_tables(rows: list[dict]) -> None:
     if not rows:
         lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
-        lines.append(f"| {r['target']} | {r['method']} | {r['jacobian'] or ''} | {r['preset']} | {r['step_metric']} | "
+        jacobian = (r["jacobian"] or "") + (" (mean)" if _jacobian_actions(r) == "mean" else "")
+        lines.append(f"| {r['target']} | {r['method']} | {jacobian} | {r['preset']} | {r['step_metric']} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{_restore_cell(r)} | {_robots_cell(r)} | "
                      f"{'n/a' if r['method'] == 'scratch' else f'{_exploration_scale(r):g}'} | "
@@ -405,6 +418,9 @@ def main() -> int:
     parser.add_argument("--exploration-scale", type=float, default=None,
                         help="factor on the carried policy's exploration std at the start (herd evolve "
                              "--exploration-scale; default 1, the expert's own)")
+    parser.add_argument("--jacobian-actions", choices=("sampled", "mean"),
+                        help="the actions of a deps run's Jacobian episodes (herd evolve --jacobian-actions; "
+                             "default: the gate's)")
     parser.add_argument("--accept-morph-change", action="store_true",
                         help="continue a cell's capped run made on an older version of the robots (herd evolve "
                              "--accept-morph-change) where the cell has none on today's")
@@ -427,13 +443,14 @@ def main() -> int:
                                         gate_robots=args.gate_robots, sample_range=args.sample_range,
                                         collapse_patience=args.collapse_patience,
                                         exploration_scale=args.exploration_scale,
+                                        jacobian_actions=args.jacobian_actions,
                                         accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
             name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
                 sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
-                exploration_scale=config.exploration_scale)
+                exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions)
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
             versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
@@ -461,7 +478,8 @@ def main() -> int:
                        + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
                           f" --collapse-patience {config.collapse_patience}"
                           if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
-                       + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else ""))
+                       + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else "")
+                       + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
@@ -471,7 +489,8 @@ def main() -> int:
                               and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row)
                               and _collapse_patience(r) == _collapse_patience(row)
                               and _morph_version(r) == _morph_version(row)
-                              and _exploration_scale(r) == _exploration_scale(row))
+                              and _exploration_scale(r) == _exploration_scale(row)
+                              and _jacobian_actions(r) == _jacobian_actions(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -122,3 +122,17 @@ def test_the_exploration_scale_names_the_folders_of_carried_policies():
     assert name("linear", 0.5) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-std0.5-seed0"
     assert name("finetune", 0.5) == "sawyer-finetune-default-l2-held-fade-std0.5-seed0"
     assert name("scratch", 0.5) == "sawyer-scratch-default-l2-fade-seed0"  # a fresh policy: nothing carried
+
+
+def test_a_mean_action_jacobian_names_the_folders_of_deps_under_the_sampled_gate():
+    name = lambda gate, actions: bench_evolution.cell_name("sawyer", "deps", "on-failure", "default", 0, "l2",  # noqa: E731
+                                                           gate=gate, held=True, gate_robots="alpha", sample_range=0.03,
+                                                           collapse_patience=3, morph_version=2, exploration_scale=0.5,
+                                                           max_steps=1_200_000, jacobian_actions=actions)
+    stem = "sawyer-deps-on-failure-{}default-l2-{}on-alpha-held-r0.03-restore3-fade-std0.5-cap1200k-seed0"
+    assert name("sampled", "sampled") == stem.format("", "")
+    assert name("sampled", "mean") == stem.format("jac-mean-", "")
+    assert name("mean", "mean") == stem.format("", "gate-mean-")  # the mean gate's Jacobian is the mean action's
+    row = {"method": "deps", "gate": "mean"}  # a row from before the setting took the gate's actions
+    assert bench_evolution._jacobian_actions(row) == "mean"
+    assert bench_evolution._jacobian_actions({"method": "linear", "gate": "mean"}) is None

@@ -132,6 +132,8 @@ def test_bad_settings_are_refused_before_anything_runs(tmp_path):
         config_from_preset("fastest", run_dir=str(tmp_path))
     with pytest.raises(ValueError, match="fresh policy"):
         config_from_preset("quick", run_dir=str(tmp_path), method="scratch", exploration_scale=0.5)
+    with pytest.raises(ValueError, match="jacobian_actions"):
+        config_from_preset("quick", run_dir=str(tmp_path), jacobian_actions="noisy")
     from herd_robosuite.cli import main
 
     assert main(["evolve", "--preset", "quick", "--run-dir", str(tmp_path), "--step", "-1"]) == 2
@@ -196,6 +198,39 @@ def test_the_mean_gate_passes_a_robot_whose_mean_succeeds_where_sampled_actions_
     assert mean["npg_updates"] == 0 and mean["gate"] == "mean"
 
 
+def test_the_jacobians_episodes_take_the_actions_asked_for(reference, tmp_path):
+    """--jacobian-actions: the mean action's Jacobian under the sampled gate, and a sampled one under the mean gate,
+    each on episodes of its own (the measurement's took the other actions)."""
+    import torch
+
+    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.policies import load_policy, save_policy
+
+    def first_row(run_dir):
+        with open(run_dir / PROGRESS, newline="") as handle:
+            return next(csv.DictReader(handle))
+
+    # The expert passes the hand's probe on sampled actions (the reference run's first batch), and its mean
+    # action grasps on every robot near the hand: the mean Jacobian's 12 new episodes all succeed.
+    first_row_of_reference = first_row(reference[0])
+    assert first_row_of_reference["kind"] == "probe+jacobian"
+    evolve(_quick(tmp_path / "mean", max_steps=1, jacobian_actions="mean"))
+    mean_jacobian = first_row(tmp_path / "mean")
+    assert mean_jacobian["kind"] == "probe+jacobian" and mean_jacobian["success_rate"] == first_row_of_reference["success_rate"]
+    assert float(mean_jacobian["jacobian_success"]) == 1.0
+    assert int(mean_jacobian["steps_total"]) > int(first_row_of_reference["steps_total"])  # 12 episodes more
+    # Noise that ruins every sampled grasp: the mean gate passes, and a sampled Jacobian finds no success.
+    noisy = load_policy(shipped_expert("008_pudding_box_synthetic", "sawyer"))
+    with torch.no_grad():
+        noisy.log_std.fill_(0.5)  # std 1.6 (see the mean gate's test)
+    save_policy(noisy, tmp_path / "noisy.safetensors")
+    evolve(_quick(tmp_path / "sampled", max_steps=1, gate="mean", jacobian_actions="sampled",
+                  initial_policy=str(tmp_path / "noisy.safetensors")))
+    sampled_jacobian = first_row(tmp_path / "sampled")
+    assert sampled_jacobian["kind"] == "probe+jacobian" and float(sampled_jacobian["success_rate"]) == 1.0
+    assert float(sampled_jacobian["jacobian_success"]) == 0.0
+
+
 def test_exploration_scale_narrows_the_carried_policys_noise_once_at_the_start(tmp_path):
     """The noise that ruins every sampled grasp (the mean gate's test), narrowed by --exploration-scale: the
     sampled gate passes the probe on the policy itself, and the run keeps the narrowed std."""
@@ -256,6 +291,21 @@ def test_a_checkpoint_of_older_robots_resumes_only_when_told_and_says_where_they
         evolve(_quick(run_dir, resume=True))
     result = evolve(_quick(run_dir, resume=True, accept_morph_change=True))
     assert result["morph_versions"] == [[1, 0], [MORPH_VERSION, ref["rounds"]]]
+
+
+def test_a_checkpoint_from_before_the_jacobian_actions_resumes_with_the_gates(reference, tmp_path):
+    import shutil
+
+    from herd_robosuite.learning.serialization import read_tensors, write_tensors
+
+    run_dir = tmp_path / "older"
+    shutil.copytree(reference[0], run_dir)
+    tensors, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")
+    assert meta["config"].pop("jacobian_actions") == "sampled"  # the gate's
+    write_tensors(run_dir / CHECKPOINT, tensors, meta)
+    with pytest.raises(ValueError, match="jacobian_actions 'sampled' -> 'mean'"):
+        evolve(_quick(run_dir, resume=True, jacobian_actions="mean"))
+    assert evolve(_quick(run_dir, resume=True))["steps"] == reference[1]["steps"]  # capped: nothing more to run
 
 
 def test_the_inputs_idle_on_the_hand_keep_zero_weight_while_the_carried_policy_trains(reference):

@@ -18,7 +18,7 @@ def _evolve(args: argparse.Namespace) -> int:
         step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
         jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
-        gate=args.gate, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience,
+        gate=args.gate, jacobian_actions=args.jacobian_actions, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience,
         exploration_scale=args.exploration_scale, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
         stock_episodes=args.stock_episodes, max_steps=args.max_steps, initial_policy=args.initial_policy,
         hold_new_inputs=args.hold_new_inputs,
@@ -79,6 +79,10 @@ def register(subparsers) -> None:
     ev.add_argument("--gate", choices=GATES,
                     help="what must reach the thresholds: sampled (sampled episodes' success, default) or "
                          "mean (the policy's mean action on the same robots, the policy as deployed)")
+    ev.add_argument("--jacobian-actions", choices=GATES,
+                    help="the actions of the Jacobian's episodes: sampled or mean (default: the gate's). The "
+                         "mean action's success varies with the robot alone, so its slopes find the parameter "
+                         "that loses the grasp where sampled ones are mostly noise")
     ev.add_argument("--gate-robots", choices=GATE_ROBOTS,
                     help="where a round's policy is judged: alpha (the robot itself, default) or neighbourhood "
                          "(the training batch's robots drawn ahead of it, as runs before this option did)")

@@ -28,7 +28,8 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    success, so a return measures the same thing with more noise.
    With ``jacobian="on-failure"`` (cheaper, its own rows in the results) it is
    only estimated in rounds whose probe failed; other rounds keep the last
-   direction.
+   direction. ``jacobian_actions`` says whether its episodes sample actions, as
+   the gate does by default, or take the policy's mean (below).
 3. **Direction**: ``J/|J| + lam * (goal - alpha)/|goal - alpha|`` (lam = 1), every
    coordinate toward its goal value only (:func:`herd_robosuite.deps.direction`).
    ``linear`` (REvolveR) uses the straight line: one scalar progress for all.
@@ -59,12 +60,22 @@ episodes NPG can learn from, so nothing is paid twice. ``mean`` (an option
 with its own rows in the results): the policy's mean action on the same 12
 robots decides, the policy as it is deployed, and the Jacobian's signal is
 deterministic too (72 episodes whose success varies with the robot alone, not
-with the action noise). At the straight line's cliff on the Sawyer (version 2 of the robots,
-alpha 0.754, the little finger's contacts fading), three mean-action Jacobians of 72 episodes
-put ``lf_shape`` first or second among the steepest falls and held it back; of three sampled
-ones, one did (``benchmarks/exploration_probe.py --jacobian``; README, Evolution). A measurement that fails is followed by sampled episodes
+with the action noise). A measurement that fails is followed by sampled episodes
 on the drawn robots for NPG, and the deterministic episodes are never training data. At the goal, the deterministic evaluation is
 the test, then a sampled batch when it fails.
+
+**The Jacobian's actions** (``jacobian_actions``, the gate's by default). At the
+straight line's cliff on the Sawyer (version 2 of the robots, alpha 0.754, the
+little finger's contacts fading), three mean-action Jacobians of 72 episodes put
+``lf_shape`` first or second among the steepest falls and held it back; of three
+sampled ones, one did (``benchmarks/exploration_probe.py --jacobian``; README,
+Evolution). The mean gate itself starves NPG: it trains only once the mean
+fails, and in a ``deps`` run under it (Sawyer, on-failure) the sampled success on
+the robots ahead had fallen to 0-17 % by round 50, where the sampled gate's
+probes scored 0.6-0.8 at the same rounds. ``jacobian_actions="mean"`` under the
+sampled gate keeps the sampled gate's training and takes the mean action's
+Jacobian: 1 episode on alpha and ``jacobian_samples - 1`` ahead, none of them the
+measurement's.
 
 **Exploration of a carried policy** (``exploration_scale``, 1 by default: the
 expert's own std). The expert's noise was set to learn the grasp from nothing;
@@ -165,6 +176,9 @@ class EvolveConfig:
     :param goal_success: success required on the target robot (0.8).
     :param gate: what passes ``success_threshold`` and ``goal_success``: ``"sampled"`` (sampled
         episodes' success) or ``"mean"`` (the policy's mean action on the same robots; module docstring).
+    :param jacobian_actions: the actions of the Jacobian's episodes, ``"sampled"`` or ``"mean"``
+        (None: the gate's; module docstring). With the ``sampled`` gate and ``mean`` Jacobian the
+        passing measurement's sampled episodes are not reused: all ``jacobian_samples`` are new.
     :param gate_robots: where step 1 measures the policy: ``"alpha"`` (the robot itself, HERD's
         "success rate on alpha") or ``"neighbourhood"`` (the training batch's robots drawn ahead of it,
         as every run before this option did; module docstring).
@@ -206,6 +220,7 @@ class EvolveConfig:
     success_threshold: float = 0.667
     goal_success: float = 0.8
     gate: str = "sampled"
+    jacobian_actions: str | None = None
     gate_robots: str = "alpha"
     collapse_patience: int = 3
     exploration_scale: float = 1.0
@@ -231,6 +246,8 @@ class EvolveConfig:
             (self.step_metric in deps.STEP_METRICS, f"step_metric must be one of {deps.STEP_METRICS}, got {self.step_metric!r}"),
             (self.jacobian in JACOBIAN_MODES, f"jacobian must be one of {JACOBIAN_MODES}, got {self.jacobian!r}"),
             (self.gate in GATES, f"gate must be one of {GATES}, got {self.gate!r}"),
+            (self.jacobian_actions in GATES + (None,),
+             f"jacobian_actions must be one of {GATES}, got {self.jacobian_actions!r}"),
             (self.gate_robots in GATE_ROBOTS, f"gate_robots must be one of {GATE_ROBOTS}, got {self.gate_robots!r}"),
             (self.step > 0, f"the step must be > 0, got {self.step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
@@ -250,13 +267,15 @@ class EvolveConfig:
         if self.method == "scratch" and self.exploration_scale != 1.0:
             raise ValueError("exploration_scale narrows a carried policy's noise; scratch trains a fresh policy "
                              "with its own")
+        if self.jacobian_actions is None:
+            self.jacobian_actions = self.gate
         if self.method == "scratch":
             self.hold_new_inputs = False  # a fresh policy has no inputs it learned without
 
     # Settings a resumed run must share with its checkpoint (the others may change, e.g. workers).
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
-                 "gate", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
+                 "gate", "jacobian_actions", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
                  "hold_new_inputs", "exploration_scale")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
     # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.)
@@ -420,6 +439,8 @@ class Evolution:
         # A setting a checkpoint predates ran as ``PREDATES`` says, or else at its default (``gate``).
         saved = {k: saved.get(k, EvolveConfig.PREDATES.get(k, getattr(EvolveConfig, k, None)))
                  for k in EvolveConfig.PATH_KEYS}
+        if saved["jacobian_actions"] is None:  # a checkpoint that predates it: the Jacobian took the gate's actions
+            saved["jacobian_actions"] = saved["gate"]
         starts_at_goal = now["method"] in STARTS_AT_GOAL  # they never run step 1: its settings do not matter
         changed = [k for k in EvolveConfig.PATH_KEYS
                    if saved[k] != now.get(k) and not (starts_at_goal and k in EvolveConfig.PATH_ONLY)]
@@ -524,10 +545,17 @@ class Evolution:
         st.sample_range *= cfg.range_shrink
         jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
         if cfg.method == "deps" and (cfg.jacobian == "every-round" or st.round_failed or jacobian is None):
-            extra = self._neighbours(cfg.jacobian_samples - len(robots), seed, stream=2)
-            more = self._sample(extra, seed + 1, deterministic=mean_gate) if len(extra) else []
-            offsets = np.vstack([robots, extra]) - alpha  # the measurement's robots first (offset 0 on alpha)
-            signal = np.array([float(ep.success) for ep in list(episodes) + list(more)])
+            # The passing measurement's episodes are the first, where they took the Jacobian's actions
+            # (so none is paid twice); else its own on alpha: the mean action's one, or a batch sampled.
+            if cfg.jacobian_actions == cfg.gate:
+                on_alpha, reused = robots, list(episodes)
+            else:
+                on_alpha, reused = np.tile(alpha, (1 if cfg.jacobian_actions == "mean" else cfg.episodes, 1)), []
+            extra = self._neighbours(cfg.jacobian_samples - len(on_alpha), seed, stream=2)
+            fresh = extra if reused else np.vstack([on_alpha, extra])
+            more = self._sample(fresh, seed + 1, deterministic=cfg.jacobian_actions == "mean") if len(fresh) else []
+            offsets = np.vstack([on_alpha, extra]) - alpha
+            signal = np.array([float(ep.success) for ep in reused + list(more)])
             jacobian, _ = deps.fit_jacobian(offsets, signal)
             row["kind"] = "probe+jacobian" if st.probing else "train+jacobian"
             row["jacobian_success"] = float(signal.mean())
@@ -673,7 +701,7 @@ class Evolution:
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
-            "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
+            "jacobian_actions": cfg.jacobian_actions if cfg.method == "deps" else None, "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
             "exploration_scale": cfg.exploration_scale, "morph_versions": st.morph_versions,
