@@ -77,8 +77,9 @@ def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str]
 
     goal = np.ones_like(alpha)
     heading = deps.direction(alpha, goal, jacobian, 1.0)
-    order = np.argsort(jacobian)
-    return {"steepest_falls": [[names[i], round(float(jacobian[i]), 2)] for i in order[:steepest] if jacobian[i] < 0],
+    slopes = np.round(jacobian, 2)  # a flat fit's rounding residue (1e-16) is no fall
+    order = np.argsort(slopes)
+    return {"steepest_falls": [[names[i], float(slopes[i])] for i in order[:steepest] if slopes[i] < 0],
             "held_back": [names[i] for i in np.flatnonzero((heading == 0) & (alpha < goal))],
             "jacobian_norm": round(float(np.linalg.norm(jacobian)), 3)}
 
@@ -89,6 +90,7 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
     within ``sample_range`` (``deps.neighbours``), and its least-squares Jacobian; sampled actions, or with
     ``deterministic`` the policy's mean (``herd evolve --gate mean``: success then varies with the robot alone)."""
     from herd_robosuite import deps
+    from herd_robosuite.learning.evolve import EvolveConfig
     from herd_robosuite.learning.sampler import Sampler
 
     on_alpha = min(on_alpha, n_episodes)
@@ -96,7 +98,7 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
     robots = np.vstack([np.tile(alpha, (on_alpha, 1)),
                         deps.neighbours(alpha, np.ones_like(alpha), sample_range, n_episodes - on_alpha, rng)])
     with Sampler(factory, n_workers=workers) as sampler:
-        episodes = sampler.sample(policy, n_episodes=n_episodes, seed=seed, horizon=200,
+        episodes = sampler.sample(policy, n_episodes=n_episodes, seed=seed, horizon=EvolveConfig.horizon,
                                   deterministic=deterministic, episode_start=lambda index: (0, 0), episode_alpha=lambda index: robots[index])
     success = np.array([float(ep.success) for ep in episodes])
     jacobian, _ = deps.fit_jacobian(robots - alpha, success)
@@ -131,17 +133,18 @@ def main() -> int:
         parser.error("--jacobian takes a number of episodes >= 0 and --sample-range a positive number")
 
     from herd_robosuite.learning.evaluation import evaluate_policy
+    from herd_robosuite.learning.evolve import EvolveConfig
     from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+    from herd_robosuite.models.space import load_space
 
     if args.source.is_dir():
         policy, alpha, target, scene, sample_range = checkpoint_policy(args.source, args.kept)
     else:
         from herd_robosuite.learning.policies import load_policy
-        from herd_robosuite.models.space import load_space
 
         if args.alpha is None:
             parser.error("a policy file needs --alpha (a run folder says where it stands)")
-        policy, target, scene, sample_range = load_policy(args.source), args.target, None, 0.03
+        policy, target, scene, sample_range = load_policy(args.source), args.target, None, EvolveConfig.sample_range
         alpha = np.zeros(load_space(target).dim)
     if args.alpha is not None:
         alpha = np.full(alpha.shape, args.alpha)
@@ -158,8 +161,6 @@ def main() -> int:
     mean = evaluate_policy(policy, factory, n_episodes=1, deterministic=True, start_state=0, n_workers=1)
     print(json.dumps({**where, "mean_action_success": mean["success"]}), flush=True)
     if args.jacobian:
-        from herd_robosuite.models.space import load_space
-
         with torch.no_grad():
             policy.log_std.copy_(own)
         sample_range = args.sample_range or sample_range
