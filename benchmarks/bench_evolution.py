@@ -341,6 +341,65 @@ def path_runs() -> dict[str, dict[str, Path]]:
     return runs
 
 
+# Settings only a deps run has: a linear run of the same other settings walks the straight line beside it.
+DEPS_ONLY = ("method", "jacobian", "jacobian_samples", "direction_weight", "jacobian_actions")
+
+
+def steps_within(path: list[dict], distance: float) -> int | None:
+    """The steps a run had spent when it passed its first robot within ``distance`` of alpha = 1
+    (``path``: its checkpoint's rounds), or None where it never came that close."""
+    import numpy as np
+
+    for row in path:
+        if float(np.linalg.norm(1.0 - np.asarray(row["alpha"]))) <= distance + 1e-9:
+            return row["steps"]
+    return None
+
+
+def linear_twin_key(config: dict, morph_versions: list) -> str:
+    """What a deps run and its straight-line twin share: every path setting but the path search's,
+    the restore's patience and the robots' versions along the way."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+
+    shared = {k: config.get(k) for k in EvolveConfig.PATH_KEYS if k not in DEPS_ONLY}
+    shared["collapse_patience"] = config.get("collapse_patience", 0)
+    return json.dumps([shared, morph_versions], sort_keys=True)
+
+
+def against_linear() -> list[dict]:
+    """Each deps run beside the linear run of the same settings: the steps each had spent to pass a robot
+    within the distance to alpha = 1 that both have reached (the nearer a run came, the later its
+    steps; the issue's goal is deps <= 0.7x linear to success at the goal). Continued folders
+    stand for the capped runs they continue."""
+    import numpy as np
+
+    from herd_robosuite.learning.serialization import read_tensors
+
+    folders = [f for f in sorted(RUNS.iterdir()) if (f / "evolution.safetensors").exists()]
+    continued = {json.loads((f / CONTINUED).read_text())["continues"] for f in folders if (f / CONTINUED).exists()}
+    runs = {"deps": [], "linear": []}
+    for folder in folders:
+        if folder.name in continued:
+            continue
+        meta = read_tensors(folder / "evolution.safetensors", kind="evolution-checkpoint")[1]
+        config, state = meta["config"], meta["state"]
+        if config["method"] in runs and len(state["path"]) > 1:
+            runs[config["method"]].append((folder.name, linear_twin_key(config, state.get("morph_versions", [[1, 0]])),
+                                           state["path"]))
+    rows = []
+    for deps_name, key, deps_path in runs["deps"]:
+        for linear_name, linear_key, linear_path in runs["linear"]:
+            if key != linear_key:
+                continue
+            reached = lambda path: min(float(np.linalg.norm(1.0 - np.asarray(r["alpha"]))) for r in path)  # noqa: E731
+            distance = max(reached(deps_path), reached(linear_path))
+            deps_steps, linear_steps = steps_within(deps_path, distance), steps_within(linear_path, distance)
+            rows.append({"deps": deps_name, "linear": linear_name, "distance": round(distance, 3),
+                         "deps_steps": deps_steps, "linear_steps": linear_steps,
+                         "ratio": round(deps_steps / linear_steps, 3)})
+    return rows
+
+
 def plot_paths() -> list[Path]:
     """``evolution_paths_<target>.png``: mean alpha against steps for every run of :func:`path_runs`,
     with where its checkpoint stands now (x)."""
@@ -362,8 +421,9 @@ def plot_paths() -> list[Path]:
 
 
 def report() -> None:
-    """Write the unfinished runs to ``evolution_in_progress.json`` and under the table in ``evolution.md``,
-    and redraw their figures (a killed run's are the last it drew)."""
+    """Write the unfinished runs to ``evolution_in_progress.json``, each deps run against its linear twin
+    (:func:`against_linear`) to ``evolution_against_linear.json``, both under the table in ``evolution.md``,
+    and redraw the unfinished runs' figures (a killed run's are the last it drew)."""
     from herd_robosuite.learning.evolve import draw_figures, render_run
 
     rows = in_progress()
@@ -383,9 +443,19 @@ def report() -> None:
     for r in rows:
         lines.append(f"| {r['run']} | {_robots_cell(r)} | {r['rounds']} | {r['npg_updates']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | "
                      f"{_path_success_cell(RUNS / r['run'])} | {r['distance']} | {r['alpha_min']} / {r['alpha_mean']} / {r['alpha_max']} |")
+    pairs = against_linear()
+    write_json(RESULTS / "evolution_against_linear.json", pairs)
+    lines += ["", "## DEPS against the straight line, the same settings", "",
+              "The steps each run had spent when it passed its first robot within the distance to alpha = 1 that "
+              "both have reached (from their checkpoints' paths; `evolution_against_linear.json`). The goal is "
+              "deps <= 0.7x linear to success on the target robot.", "",
+              "| deps run | linear run | distance | deps steps | linear steps | deps / linear |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {p['deps']} | {p['linear']} | {p['distance']} | {p['deps_steps']:,} | {p['linear_steps']:,} | "
+              f"{p['ratio']} |" for p in pairs]
     with open(RESULTS / "evolution.md", "a") as handle:
         handle.write("\n".join(lines) + "\n")
-    for r in rows:
+    for r in rows + pairs:
         print(json.dumps(r))
 
 
@@ -396,7 +466,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
     parser.add_argument("--report", action="store_true",
-                        help="only write the unfinished runs' state (evolution_in_progress.json, evolution.md)")
+                        help="only write the unfinished runs' state and each deps run against its linear twin "
+                             "(evolution_in_progress.json, evolution_against_linear.json, evolution.md)")
     parser.add_argument("--preset", default="default")
     parser.add_argument("--step-metric", default=None, choices=("l2", "linf"))
     parser.add_argument("--gate", default=None, choices=("sampled", "mean"),

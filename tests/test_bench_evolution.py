@@ -136,3 +136,25 @@ def test_a_mean_action_jacobian_names_the_folders_of_deps_under_the_sampled_gate
     row = {"method": "deps", "gate": "mean"}  # a row from before the setting took the gate's actions
     assert bench_evolution._jacobian_actions(row) == "mean"
     assert bench_evolution._jacobian_actions({"method": "linear", "gate": "mean"}) is None
+
+
+def test_steps_within_a_distance_are_those_spent_to_the_first_robot_that_close():
+    path = [{"alpha": [0.0, 0.0], "steps": 10}, {"alpha": [0.5, 0.5], "steps": 30}, {"alpha": [0.8, 0.8], "steps": 70}]
+    assert bench_evolution.steps_within(path, 0.5 ** 0.5) == 30  # |(0.5, 0.5)| to the goal, exactly
+    assert bench_evolution.steps_within(path, 2.0) == 10
+    assert bench_evolution.steps_within(path, 0.2) is None  # the run never came that close
+
+
+def test_a_deps_run_and_its_linear_twin_differ_in_the_path_search_only():
+    from herd_robosuite.learning.evolve import config_from_preset
+
+    def key(method="deps", versions=((2, 0),), **overrides):
+        settings = dict(jacobian="on-failure", jacobian_actions="mean") if method == "deps" else {}
+        config = config_from_preset("default", method=method, **{"exploration_scale": 0.5, **settings, **overrides})
+        return bench_evolution.linear_twin_key(config.summary(), [list(v) for v in versions])
+
+    assert key() == key("linear") == key(jacobian="every-round", jacobian_actions="sampled")
+    assert key() != key("linear", exploration_scale=1.0)
+    assert key() != key("linear", collapse_patience=0)  # the restore changes the path once it acts
+    assert key() != key("linear", versions=((1, 0), (2, 138)))  # robots changed along the way
+    assert key() != key("linear", seed=1)
