@@ -77,7 +77,7 @@ def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str]
 
     goal = np.ones_like(alpha)
     heading = deps.direction(alpha, goal, jacobian, 1.0)
-    slopes = np.round(jacobian, 2)  # a flat fit's rounding residue (1e-16) is no fall
+    slopes = np.round(jacobian, 2)
     order = np.argsort(slopes)
     return {"steepest_falls": [[names[i], float(slopes[i])] for i in order[:steepest] if slopes[i] < 0],
             "held_back": [names[i] for i in np.flatnonzero((heading == 0) & (alpha < goal))],

@@ -55,10 +55,18 @@ def fit_jacobian(offsets, signal) -> tuple[np.ndarray, float]:
 
     :param offsets: [n, D] robots minus the robot the Jacobian is taken at.
     :param signal: [n] the task signal measured on each robot.
+
+    A signal that is the same on every robot (every episode succeeded, or none) has
+    no slope, and ``J`` is then exactly zero. Least squares would leave rounding
+    residue divided by the offsets' size (72 robots of 40 parameters: 5e-15 at
+    r = 0.03, 1.4e-12 at r = 1e-4), and the direction normalises any Jacobian
+    above 1e-12 to unit length.
     """
     offsets, signal = np.asarray(offsets, dtype=float), np.asarray(signal, dtype=float)
     if offsets.ndim != 2 or signal.shape != (offsets.shape[0],):
         raise ValueError(f"need offsets [n, D] and a signal [n]; got {offsets.shape} and {signal.shape}")
+    if np.ptp(signal) == 0:
+        return np.zeros(offsets.shape[1]), float(signal[0])
     design = np.hstack([np.ones((offsets.shape[0], 1)), offsets])
     solution, *_ = np.linalg.lstsq(design, signal, rcond=None)
     return solution[1:], float(solution[0])

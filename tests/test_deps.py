@@ -32,6 +32,18 @@ def test_least_squares_recovers_a_known_linear_function():
     assert np.dot(noisy, true_j) / (np.linalg.norm(noisy) * np.linalg.norm(true_j)) > 0.9
 
 
+def test_a_signal_the_same_on_every_robot_has_no_slope_at_any_sample_range():
+    """Every episode succeeded: the fit is exactly flat, however close the robots, and the direction is the
+    straight line (least squares left 1.4e-12 of rounding at offsets of 1e-4, which the direction would have
+    normalised to a unit vector)."""
+    rng = np.random.default_rng(3)
+    alpha = np.full(40, 0.75)
+    for sample_range in (0.03, 1e-4):
+        jacobian, intercept = deps.fit_jacobian(rng.uniform(0, sample_range, size=(72, 40)), np.ones(72))
+        assert not np.any(jacobian) and intercept == 1.0
+        np.testing.assert_array_equal(deps.direction(alpha, np.ones(40), jacobian), deps.direction(alpha, np.ones(40)))
+
+
 def test_gradient_sign_on_a_synthetic_success_function():
     """Success falls with parameter 0 and rises with parameter 1: the fit says so from 0/1 outcomes."""
     rng = np.random.default_rng(2)
