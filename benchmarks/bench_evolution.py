@@ -341,7 +341,7 @@ def path_runs() -> dict[str, dict[str, Path]]:
     return runs
 
 
-# Settings only a deps run has: a linear run of the same other settings walks the straight line beside it.
+# Where a deps run and its straight-line twin differ: the method, and the settings only a deps run uses.
 DEPS_ONLY = ("method", "jacobian", "jacobian_samples", "direction_weight", "jacobian_actions")
 
 
@@ -386,12 +386,14 @@ def against_linear() -> list[dict]:
         if config["method"] in runs and len(state["path"]) > 1:
             runs[config["method"]].append((folder.name, linear_twin_key(config, state.get("morph_versions", [[1, 0]])),
                                            state["path"]))
+    def reached(path: list[dict]) -> float:
+        return min(float(np.linalg.norm(1.0 - np.asarray(r["alpha"]))) for r in path)
+
     rows = []
     for deps_name, key, deps_path in runs["deps"]:
         for linear_name, linear_key, linear_path in runs["linear"]:
             if key != linear_key:
                 continue
-            reached = lambda path: min(float(np.linalg.norm(1.0 - np.asarray(r["alpha"]))) for r in path)  # noqa: E731
             distance = max(reached(deps_path), reached(linear_path))
             deps_steps, linear_steps = steps_within(deps_path, distance), steps_within(linear_path, distance)
             rows.append({"deps": deps_name, "linear": linear_name, "distance": round(distance, 3),

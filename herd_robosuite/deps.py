@@ -65,7 +65,7 @@ def fit_jacobian(offsets, signal) -> tuple[np.ndarray, float]:
     offsets, signal = np.asarray(offsets, dtype=float), np.asarray(signal, dtype=float)
     if offsets.ndim != 2 or signal.shape != (offsets.shape[0],):
         raise ValueError(f"need offsets [n, D] and a signal [n]; got {offsets.shape} and {signal.shape}")
-    if np.ptp(signal) == 0:
+    if signal.size and np.ptp(signal) == 0:
         return np.zeros(offsets.shape[1]), float(signal[0])
     design = np.hstack([np.ones((offsets.shape[0], 1)), offsets])
     solution, *_ = np.linalg.lstsq(design, signal, rcond=None)
