@@ -326,16 +326,22 @@ def in_progress() -> list[dict]:
     return out
 
 
+def latest_folders(holding: str) -> list[Path]:
+    """The run folders that hold the file ``holding``, less those another folder continues under a
+    larger cap (a continued folder is a prefix of its continuation)."""
+    folders = [f for f in sorted(RUNS.iterdir()) if (f / holding).exists()]
+    continued = {json.loads((f / CONTINUED).read_text())["continues"] for f in folders if (f / CONTINUED).exists()}
+    return [f for f in folders if f.name not in continued]
+
+
 def path_runs() -> dict[str, dict[str, Path]]:
     """target -> {label: run folder} of every run that has walked a path, each cell's latest folder only
     (a folder continued under a larger cap is a prefix of its continuation)."""
-    folders = [f for f in sorted(RUNS.iterdir()) if (f / "path.csv").exists()]
-    continued = {json.loads((f / CONTINUED).read_text())["continues"] for f in folders if (f / CONTINUED).exists()}
     runs: dict[str, dict[str, Path]] = {}
-    for folder in folders:
+    for folder in latest_folders("path.csv"):
         with open(folder / "path.csv") as handle:
             rounds = sum(1 for _ in handle) - 1
-        if folder.name not in continued and rounds > 1:  # finetune and scratch have the goal as their one row
+        if rounds > 1:  # finetune and scratch have the goal as their one row
             target, label = folder.name.split("-", 1)
             runs.setdefault(target, {})[label] = folder
     return runs
@@ -375,17 +381,14 @@ def against_linear() -> list[dict]:
 
     from herd_robosuite.learning.serialization import read_tensors
 
-    folders = [f for f in sorted(RUNS.iterdir()) if (f / "evolution.safetensors").exists()]
-    continued = {json.loads((f / CONTINUED).read_text())["continues"] for f in folders if (f / CONTINUED).exists()}
     runs = {"deps": [], "linear": []}
-    for folder in folders:
-        if folder.name in continued:
-            continue
+    for folder in latest_folders("evolution.safetensors"):
         meta = read_tensors(folder / "evolution.safetensors", kind="evolution-checkpoint")[1]
         config, state = meta["config"], meta["state"]
         if config["method"] in runs and len(state["path"]) > 1:
             runs[config["method"]].append((folder.name, linear_twin_key(config, state.get("morph_versions", [[1, 0]])),
                                            state["path"]))
+
     def reached(path: list[dict]) -> float:
         return min(float(np.linalg.norm(1.0 - np.asarray(r["alpha"]))) for r in path)
 
