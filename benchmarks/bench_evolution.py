@@ -29,7 +29,7 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "step_metric", "gate", "gate_robots", "sample_range",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "step_metric", "min_steps", "gate", "gate_robots", "sample_range",
             "hold_new_inputs", "collapse_patience", "exploration_scale", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "morph_versions", "command")
@@ -44,13 +44,14 @@ MORPH_TAGS = {2: "fade"}  # version of the evolving robots (models/morph.py MORP
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
               gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0,
-              morph_version: int = 1, exploration_scale: float = 1.0, jacobian_actions: str | None = None) -> str:
+              morph_version: int = 1, exploration_scale: float = 1.0, jacobian_actions: str | None = None,
+              min_step: float | None = None) -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
     ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
     run since 0.03 became the default), a collapsed policy put back (``restore3``), the robots'
     version where it is not the first (``fade``, :data:`MORPH_TAGS`) and a carried policy's exploration
-    scale other than 1 (``std0.5``), and a ``deps`` Jacobian on the mean action under the sampled gate
-    (``jac-mean``), none of them in older names."""
+    scale other than 1 (``std0.5``), a ``deps`` Jacobian on the mean action under the sampled gate
+    (``jac-mean``) and the step control's smallest step (``minstep0.00375``), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
@@ -63,6 +64,7 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
              + ([f"restore{collapse_patience}"] if collapse_patience and method not in STARTS_AT_GOAL else [])
              + ([MORPH_TAGS[morph_version]] if morph_version in MORPH_TAGS else [])
              + ([f"std{exploration_scale:g}"] if exploration_scale != 1.0 and method != "scratch" else [])
+             + ([f"minstep{min_step:g}"] if min_step is not None and method not in STARTS_AT_GOAL else [])
              + ([f"cap{max_steps // 1000}k"] if max_steps != DEFAULT_CAP else []) + [f"seed{seed}"])
     return "-".join(parts)
 
@@ -80,7 +82,9 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
     (:func:`would_have_restored`: until it acts the two are the same run), and on an older version of
     the robots (``--accept-morph-change``; the checkpoint records where the version changed).
     ``source``: the folder to continue, one of those candidates, in place of the largest cap (a
-    policy that fails on today's robots where its run stopped is better continued from earlier).
+    policy that fails on today's robots where its run stopped is better continued from earlier). A
+    source named so may also be a run that has not reached its cap, of an earlier form of the cell (one
+    without the step control): the copy goes on from where it stands, under the new form's settings.
     """
     import re
     import shutil
@@ -89,7 +93,7 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
 
     if run_dir.exists():
         return
-    sources = []  # (cap, folder), own cell first
+    sources = []  # (cap, folder, collapse patience or None, whether the folder is of this very cell), own cell first
     for name, patience in [(uncapped_name, None), *before]:
         stem, seed = name.rsplit("-seed", 1)
         found = {DEFAULT_CAP: RUNS / name}
@@ -97,16 +101,20 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
             match = re.fullmatch(rf"{re.escape(stem)}-cap(\d+)k-seed{seed}", folder.name)
             if match:
                 found[int(match.group(1)) * 1000] = folder
-        sources += [(cap, folder, patience) for cap, folder in sorted(found.items(), reverse=True) if cap < max_steps]
+        sources += [(cap, folder, patience, name == uncapped_name)
+                    for cap, folder in sorted(found.items(), reverse=True) if cap < max_steps]
     if source is not None:
         chosen = [s for s in sources if s[1].name == source]
         if not chosen:
             raise SystemExit(f"bench_evolution: error: --continues {source!r} is not a capped run of this cell under a "
                              f"smaller cap; candidates: {', '.join(s[1].name for s in sources if s[1].exists())}")
         sources = chosen
-    for cap, folder, patience in sources:
+    for cap, folder, patience, own in sources:
         checkpoint = folder / "evolution.safetensors"
-        if not checkpoint.exists() or read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"] != "capped":
+        if not checkpoint.exists():
+            continue
+        phase = read_tensors(checkpoint, kind="evolution-checkpoint")[1]["state"]["phase"]
+        if not (phase == "capped" or (phase == "path" and source is not None and not own)):
             continue
         if patience is not None and would_have_restored(folder, patience):
             continue
@@ -198,7 +206,7 @@ def row_folder(row: dict) -> Path:
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
                             sample_range=_sample_range(row), collapse_patience=_collapse_patience(row),
                             morph_version=_morph_version(row), exploration_scale=_exploration_scale(row),
-                            jacobian_actions=_jacobian_actions(row))
+                            jacobian_actions=_jacobian_actions(row), min_step=_min_step(row))
 
 
 def _jacobian_actions(row: dict) -> str | None:
@@ -216,6 +224,25 @@ def _morph_version(row: dict) -> int:
 def _exploration_scale(row: dict) -> float:
     """A row's exploration scale (rows before the setting: 1; scratch refuses any other)."""
     return row.get("exploration_scale") or 1.0
+
+
+def _min_steps(row: dict) -> list:
+    """A row's step controls, [min_step (None: fixed steps), first round] each (rows before the control: fixed)."""
+    return row.get("min_steps") or [[None, 0]]
+
+
+def _min_step(row: dict) -> float | None:
+    """The step control a row ended with (its folder's name says it)."""
+    return _min_steps(row)[-1][0]
+
+
+def _step_cell(row: dict) -> str:
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    if row["method"] in STARTS_AT_GOAL:
+        return "n/a"
+    return ", ".join(("fixed" if m is None else f"min {m:g}") + (f" from round {r}" if r else "")
+                     for m, r in _min_steps(row))
 
 
 def _robots_cell(row: dict) -> str:
@@ -265,7 +292,9 @@ def write_tables(rows: list[dict]) -> None:
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
-             "(`herd evolve --gate`). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
+             "(`herd evolve --gate`). `step`: the evolution step xi of every round (fixed) or under the step "
+             "control, halved after a failed probe down to its min and doubled after a passed one (`--min-step`; "
+             "fixed for every row before it). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
              "action (`--jacobian-actions`; the gate's actions for every row before it). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
@@ -278,14 +307,15 @@ def write_tables(rows: list[dict]) -> None:
              "(`--exploration-scale`; 1, the expert's own, for every row before it; n/a for scratch). `alpha reached`: the robot a run ended on, the mean of its D "
              "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",
-             "| target | method | jacobian | preset | metric | gate | judged on | r | new inputs | restore | robots | std | seed | cap | "
+             "| target | method | jacobian | preset | metric | step | gate | judged on | r | new inputs | restore | robots | std | seed | cap | "
              "status | steps | wall (min) | rounds | alpha reached | path batches | success alpha=1 | success stock | overhead |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rows:
-        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | | |")
+        lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
         jacobian = (r["jacobian"] or "") + (" (mean)" if _jacobian_actions(r) == "mean" else "")
         lines.append(f"| {r['target']} | {r['method']} | {jacobian} | {r['preset']} | {r['step_metric']} | "
+                     f"{_step_cell(r)} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{_restore_cell(r)} | {_robots_cell(r)} | "
                      f"{'n/a' if r['method'] == 'scratch' else f'{_exploration_scale(r):g}'} | "
@@ -362,13 +392,14 @@ def steps_within(path: list[dict], distance: float) -> int | None:
     return None
 
 
-def linear_twin_key(config: dict, morph_versions: list) -> str:
+def linear_twin_key(config: dict, morph_versions: list, min_step: float | None = None) -> str:
     """What a deps run and its straight-line twin share: every path setting but the path search's,
-    the restore's patience and the robots' versions along the way."""
+    the restore's patience, the robots' versions along the way and the step control they started with."""
     from herd_robosuite.learning.evolve import EvolveConfig
 
     shared = {k: config.get(k) for k in EvolveConfig.PATH_KEYS if k not in DEPS_ONLY}
     shared["collapse_patience"] = config.get("collapse_patience", 0)
+    shared["min_step"] = min_step
     return json.dumps([shared, morph_versions], sort_keys=True)
 
 
@@ -376,7 +407,8 @@ def against_linear() -> list[dict]:
     """Each deps run beside the linear run of the same settings: the steps each had spent to pass a robot
     within the distance to alpha = 1 that both have reached (the nearer a run came, the later its
     steps; the issue's goal is deps <= 0.7x linear to success at the goal). Continued folders
-    stand for the capped runs they continue."""
+    stand for the runs they continue. A run whose step control changed on a resume counts its rounds
+    before the change only, under the control it started with."""
     import numpy as np
 
     from herd_robosuite.learning.serialization import read_tensors
@@ -385,9 +417,11 @@ def against_linear() -> list[dict]:
     for folder in latest_folders("evolution.safetensors"):
         meta = read_tensors(folder / "evolution.safetensors", kind="evolution-checkpoint")[1]
         config, state = meta["config"], meta["state"]
-        if config["method"] in runs and len(state["path"]) > 1:
-            runs[config["method"]].append((folder.name, linear_twin_key(config, state.get("morph_versions", [[1, 0]])),
-                                           state["path"]))
+        controls = state.get("min_steps") or [[None, 0]]
+        path = [r for r in state["path"] if len(controls) == 1 or r["round"] < controls[1][1]]
+        if config["method"] in runs and len(path) > 1:
+            key = linear_twin_key(config, state.get("morph_versions", [[1, 0]]), controls[0][0])
+            runs[config["method"]].append((folder.name, key, path))
 
     def reached(path: list[dict]) -> float:
         return min(float(np.linalg.norm(1.0 - np.asarray(r["alpha"]))) for r in path)
@@ -497,6 +531,9 @@ def main() -> int:
     parser.add_argument("--jacobian-actions", choices=("sampled", "mean"),
                         help="the actions of a deps run's Jacobian episodes (herd evolve --jacobian-actions; "
                              "default: the gate's)")
+    parser.add_argument("--min-step", type=float, default=None,
+                        help="the step control's smallest step (herd evolve --min-step; default: off, fixed steps); "
+                             "with --continues, a run of the same cell without it goes on from where it stands")
     parser.add_argument("--accept-morph-change", action="store_true",
                         help="continue a cell's capped run made on an older version of the robots (herd evolve "
                              "--accept-morph-change) where the cell has none on today's")
@@ -519,14 +556,15 @@ def main() -> int:
                                         gate_robots=args.gate_robots, sample_range=args.sample_range,
                                         collapse_patience=args.collapse_patience,
                                         exploration_scale=args.exploration_scale,
-                                        jacobian_actions=args.jacobian_actions,
+                                        jacobian_actions=args.jacobian_actions, min_step=args.min_step,
                                         accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION: cell_name(  # noqa: E731
+            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
                 sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
-                exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions)
+                exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions,
+                min_step=min_step)
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
             versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
@@ -535,6 +573,8 @@ def main() -> int:
                 before.append((name_of(DEFAULT_CAP, version=version), None))
                 if restores:
                     before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
+            if config.min_step is not None:  # the same cell with fixed steps
+                before += [(name_of(DEFAULT_CAP, version=version, min_step=None), None) for version in versions]
             before = before[1:]  # the first is the cell itself
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -555,7 +595,8 @@ def main() -> int:
                           f" --collapse-patience {config.collapse_patience}"
                           if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
                        + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else "")
-                       + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else ""))
+                       + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else "")
+                       + (f" --min-step {args.min_step:g}" + (" --resume" if continues else "") if args.min_step else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
@@ -566,7 +607,8 @@ def main() -> int:
                               and _collapse_patience(r) == _collapse_patience(row)
                               and _morph_version(r) == _morph_version(row)
                               and _exploration_scale(r) == _exploration_scale(row)
-                              and _jacobian_actions(r) == _jacobian_actions(row))
+                              and _jacobian_actions(r) == _jacobian_actions(row)
+                              and _min_steps(r) == _min_steps(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

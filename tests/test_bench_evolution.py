@@ -57,7 +57,8 @@ def test_every_committed_run_folder_is_named_by_its_own_settings():
     assert checkpoints, "no committed runs"
     for checkpoint in checkpoints:
         meta = read_tensors(checkpoint, kind="evolution-checkpoint")[1]
-        settings = {**EvolveConfig.PREDATES, **meta["config"], "morph_versions": meta["state"].get("morph_versions")}
+        settings = {**EvolveConfig.PREDATES, **meta["config"], "morph_versions": meta["state"].get("morph_versions"),
+                    "min_steps": meta["state"].get("min_steps")}
         assert bench_evolution.row_folder(settings) == checkpoint.parent  # a row holds the same settings
 
 
@@ -158,3 +159,46 @@ def test_a_deps_run_and_its_linear_twin_differ_in_the_path_search_only():
     assert key() != key("linear", collapse_patience=0)  # the restore changes the path once it acts
     assert key() != key("linear", versions=((1, 0), (2, 138)))  # robots changed along the way
     assert key() != key("linear", seed=1)
+    started = lambda min_step: bench_evolution.linear_twin_key(  # noqa: E731
+        config_from_preset("default").summary(), [[2, 0]], min_step)
+    assert started(None) != started(0.005)  # the step control changes the path from the first round
+
+
+def test_the_step_control_names_the_folders_of_the_path_methods():
+    name = lambda method, min_step: bench_evolution.cell_name("sawyer", method, None, "default", 0, "l2",  # noqa: E731
+                                                              held=True, gate_robots="alpha", sample_range=0.03,
+                                                              collapse_patience=3, morph_version=2, min_step=min_step)
+    assert name("linear", None) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-seed0"
+    assert name("linear", 0.00375) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-minstep0.00375-seed0"
+    assert name("finetune", 0.00375) == "sawyer-finetune-default-l2-held-fade-seed0"  # no path: no steps
+    assert bench_evolution._step_cell({"method": "deps", "min_steps": [[None, 0], [0.00375, 168]]}) == \
+        "fixed, min 0.00375 from round 168"
+    assert bench_evolution._step_cell({"method": "linear"}) == "fixed"  # rows before the control
+
+
+def _checkpoint(folder: Path, phase: str) -> None:
+    import torch
+
+    from herd_robosuite.learning.serialization import write_tensors
+
+    folder.mkdir(parents=True)
+    write_tensors(folder / "evolution.safetensors", {"w": torch.zeros(1)},
+                  {"kind": "evolution-checkpoint", "state": {"phase": phase}})
+
+
+def test_a_run_under_the_step_control_goes_on_from_where_a_fixed_step_run_stands_only_when_named(tmp_path, monkeypatch):
+    monkeypatch.setattr(bench_evolution, "RUNS", tmp_path)
+    fixed, controlled = "sawyer-linear-default-l2-seed0", "sawyer-linear-default-l2-minstep0.005-seed0"
+    _checkpoint(tmp_path / "sawyer-linear-default-l2-cap2400k-seed0", "path")  # stopped, not capped
+    _checkpoint(tmp_path / "sawyer-linear-default-l2-minstep0.005-cap1200k-seed0", "path")
+    target = tmp_path / "sawyer-linear-default-l2-minstep0.005-cap3600k-seed0"
+    bench_evolution.continue_capped(target, controlled, 3_600_000, [(fixed, None)])
+    assert not target.exists()  # nothing capped to continue, and none named
+    with pytest.raises(SystemExit, match="nothing to continue"):  # its own cell's stopped run resumes itself
+        bench_evolution.continue_capped(target, controlled, 3_600_000, [(fixed, None)],
+                                        source="sawyer-linear-default-l2-minstep0.005-cap1200k-seed0")
+    bench_evolution.continue_capped(target, controlled, 3_600_000, [(fixed, None)],
+                                    source="sawyer-linear-default-l2-cap2400k-seed0")
+    assert (target / "evolution.safetensors").exists()
+    assert json.loads((target / bench_evolution.CONTINUED).read_text())["continues"] == \
+        "sawyer-linear-default-l2-cap2400k-seed0"

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from herd_robosuite.learning.evolve import CHECKPOINT, PROGRESS, config_from_preset, evolve, passes
+from herd_robosuite.learning.evolve import (CHECKPOINT, PATH_COLUMNS, PROGRESS, config_from_preset, evolve, next_step,
+                                            passes)
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
 CAP = 2500  # steps: a passed probe (one step of alpha) and one failed probe (one NPG update)
@@ -30,7 +31,7 @@ def _quick(run_dir, **overrides):
 
 def _path(run_dir):
     with open(Path(run_dir) / "path.csv", newline="") as handle:
-        return [[float(v) for v in row[5:]] for row in list(csv.reader(handle))[1:]]
+        return [[float(v) for k, v in row.items() if k not in PATH_COLUMNS] for row in csv.DictReader(handle)]
 
 
 @pytest.fixture(scope="module")
@@ -413,3 +414,40 @@ def test_a_policy_that_collapses_at_the_goal_is_put_back(tmp_path, monkeypatch):
     success = [float(row["success_rate"]) for row in rows]
     assert success[0] > 0 and success[1] == success[2] == 0.0 and success[3] > 0
     assert result["restores"] >= 1
+
+
+def test_the_step_control_halves_after_a_failed_probe_and_doubles_after_a_passed_one():
+    assert next_step(0.03, True, 0.03, 0.005) == 0.015
+    assert next_step(0.008, True, 0.03, 0.005) == 0.005  # never below min_step
+    assert next_step(0.005, False, 0.03, 0.005) == 0.01
+    assert next_step(0.02, False, 0.03, 0.005) == 0.03  # never above the step
+    with pytest.raises(ValueError, match="min_step"):
+        config_from_preset("quick", run_dir="unused", min_step=0.3)  # above quick's step of 0.2
+
+
+def test_each_round_steps_as_the_step_control_says_and_a_resume_may_switch_it(tmp_path, monkeypatch):
+    """Rounds whose probe failed halve the next step (to min_step), rounds that passed double it (to xi);
+    the path records each step, and a resume without the control goes back to xi and says from which round."""
+    from herd_robosuite.learning import evolve as evolve_module
+
+    script = iter([False, True, False, True, False, True, True, True])  # each batch's measurement
+    monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: next(script, True))
+
+    def rounds(run_dir):
+        with open(run_dir / "path.csv", newline="") as handle:
+            rows = list(csv.DictReader(handle))
+        return [float(r["step"]) for r in rows], [r["failed_probe"] == "1" for r in rows], np.array(_path(run_dir))
+
+    run_dir = tmp_path / "run"
+    options = dict(method="linear", episodes=4, horizon=40, min_step=0.05)
+    result = evolve(_quick(run_dir, max_steps=2000, **options))
+    steps, failed, path = rounds(run_dir)
+    assert failed[:5] == [True, True, True, False, False]
+    assert steps[:5] == [0.2, 0.1, 0.05, 0.05, 0.1]
+    assert np.allclose(np.linalg.norm(np.diff(path, axis=0), axis=1), steps[:-1], atol=1e-4)  # taken (path.csv: 6 decimals)
+    assert result["min_steps"] == [[0.05, 0]]
+    result = evolve(_quick(run_dir, max_steps=2600, resume=True, **dict(options, min_step=None)))
+    switched = len(steps)
+    assert result["min_steps"] == [[0.05, 0], [None, switched]]
+    steps, _, _ = rounds(run_dir)
+    assert len(steps) > switched and all(s == 0.2 for s in steps[switched:])

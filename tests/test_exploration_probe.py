@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from herd_robosuite.learning.evolve import POLICY
+from herd_robosuite.learning.evolve import PATH_COLUMNS, POLICY
 from herd_robosuite.learning.policies import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,7 +67,8 @@ def test_the_jacobian_is_fitted_on_episodes_at_alpha_and_ahead_of_it():
     assert fit["success_on_alpha"] in (0.0, 1.0) and 0.0 <= fit["success_ahead"] <= 1.0
     # The kept policy passed the round before (path.csv's last row); its mean action succeeds there.
     with open(RUN / "path.csv") as f:
-        passed = np.array([float(v) for v in list(csv.reader(f))[-1][5:]])
+        last = list(csv.DictReader(f))[-1]
+    passed = np.array([float(v) for k, v in last.items() if k not in PATH_COLUMNS])
     factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in passed))
     mean = exploration_probe.fit_jacobian_at(policy, factory, passed, sample_range, n_episodes=2, seed=0, workers=1,
                                              on_alpha=1, deterministic=True)

@@ -15,7 +15,7 @@ def _evolve(args: argparse.Namespace) -> int:
     run_dir = args.run_dir or f"runs/evolve/{args.scene or 'default'}/{args.target}-{args.method}-{args.preset}-seed{args.seed}"
     config = config_from_preset(
         args.preset, scene=args.scene, target=args.target, method=args.method, run_dir=run_dir, seed=args.seed,
-        step=args.step, step_metric=args.step_metric, jacobian_samples=args.jacobian_samples,
+        step=args.step, step_metric=args.step_metric, min_step=args.min_step, jacobian_samples=args.jacobian_samples,
         jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
         gate=args.gate, jacobian_actions=args.jacobian_actions, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience,
@@ -67,6 +67,10 @@ def register(subparsers) -> None:
     ev.add_argument("--step", type=float, help="evolution step xi (Table 3: 0.03)")
     ev.add_argument("--step-metric", choices=STEP_METRICS,
                     help="l2: steps of length xi in [0,1]^D (default); linf: every parameter by at most xi")
+    ev.add_argument("--min-step", type=float,
+                    help="step control: halve the step after a round whose probe of the new robot failed, down "
+                         "to this, and double it after one that passed, back up to xi (default: off, every step "
+                         "xi); a resumed run may switch it")
     ev.add_argument("--jacobian-samples", type=int, help="robots per Jacobian estimate n (Table 3: 72)")
     ev.add_argument("--jacobian", choices=JACOBIAN_MODES,
                     help="every-round (default) or on-failure: only in rounds whose probe of the new robot failed")

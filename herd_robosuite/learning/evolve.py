@@ -37,6 +37,17 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    ``l2`` (default: a step of length xi in [0, 1]^D, 211 rounds along the line
    for D = 40) or ``linf`` (every parameter of the line advances by xi, 34 rounds).
    Within one step of the goal the step lands on it.
+   **Step control** (``min_step``; off by default, Table 3's fixed xi): the step a
+   round takes halves after a round whose probe of its robot failed, down to
+   ``min_step``, and doubles after a round whose probe passed, back up to xi, the
+   step-length rule of numerical continuation. Where the next robot lies outside
+   the policy's basin, every fixed step relearns the grasp: on the Sawyer's shapes'
+   contact fade (version 2 of the robots, alpha mean 0.74) the kept policy's mean
+   action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
+   17 % within 0.002 and none within 0.0047, where the step of 0.03 lands, and
+   rounds there cost 30,000-90,000 steps against 5,000-10,000 before it. Each
+   round's step is in the path (``step``); a resumed run may switch the control,
+   and ``state.min_steps`` records from which round it ran with which.
 5. **At the goal**, batches on the target robot itself, an NPG step whenever the
    batch falls short of ``goal_success`` (0.8); once one reaches it, the
    deterministic policy is evaluated there (``eval_episodes``), and the run ends
@@ -164,6 +175,8 @@ class EvolveConfig:
     :param method: ``deps``, ``linear``, ``finetune`` or ``scratch`` (module docstring).
     :param step: xi, the evolution step (Table 3: 0.03), in ``step_metric``.
     :param step_metric: ``"l2"`` or ``"linf"`` (:mod:`herd_robosuite.deps`).
+    :param min_step: the smallest step of the step control (module docstring, step 4), in
+        ``step_metric``; None: every step is ``step`` (Table 3).
     :param jacobian_samples: n, robots per Jacobian (Table 3: 72).
     :param jacobian: ``"every-round"`` or ``"on-failure"`` (only after a failed probe).
     :param direction_weight: lam, the weight of the straight line (Table 3: 1.0).
@@ -212,6 +225,7 @@ class EvolveConfig:
     seed: int = 0
     step: float = 0.03
     step_metric: str = "l2"
+    min_step: float | None = None
     jacobian_samples: int = 72
     jacobian: str = "every-round"
     direction_weight: float = 1.0
@@ -250,6 +264,8 @@ class EvolveConfig:
              f"jacobian_actions must be one of {GATES}, got {self.jacobian_actions!r}"),
             (self.gate_robots in GATE_ROBOTS, f"gate_robots must be one of {GATE_ROBOTS}, got {self.gate_robots!r}"),
             (self.step > 0, f"the step must be > 0, got {self.step}"),
+            (self.min_step is None or 0 < self.min_step <= self.step,
+             f"min_step must lie in (0, step = {self.step}], got {self.min_step}"),
             (self.sample_range >= 0, f"the sample range must be >= 0, got {self.sample_range}"),
             (self.collapse_patience >= 0, f"collapse_patience must be >= 0, got {self.collapse_patience}"),
             (np.isfinite(self.exploration_scale) and self.exploration_scale > 0,
@@ -278,7 +294,8 @@ class EvolveConfig:
                  "gate", "jacobian_actions", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
                  "hold_new_inputs", "exploration_scale")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
-    # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.)
+    # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.
+    # Nor is ``min_step``: a resume may switch the step control, and the state records from which round.)
     PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood", "collapse_patience": 0}
     # Settings of step 1 only, which the methods that start at the goal never run.
     PATH_ONLY = ("gate_robots", "sample_range")
@@ -326,6 +343,8 @@ class EvolveState:
     wall_s: float = 0.0
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
+    step_now: float | None = None  # the next round's step under the step control (None: the config's step)
+    min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
     barren: int = 0           # batches in a row with no success on alpha nor ahead of it
@@ -415,7 +434,7 @@ class Evolution:
         start_at_goal = cfg.method in STARTS_AT_GOAL
         self.state = EvolveState(phase="goal" if start_at_goal else "path",
                                  alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
-                                 sample_range=cfg.sample_range)
+                                 sample_range=cfg.sample_range, min_steps=[[cfg.min_step, 0]])
         self._idle_for = None
         self._kept = None  # the round's best-measured learner (``learner_state``), for ``collapse_patience``
 
@@ -458,6 +477,12 @@ class Evolution:
                                  f"evolving robots, this code builds version {MORPH_VERSION} (models/morph.py "
                                  "MORPH_VERSION); pass --accept-morph-change to continue it on today's robots")
             self.state.morph_versions.append([MORPH_VERSION, self.state.round])
+        if self.state.min_steps is None:  # a checkpoint that predates the step control: fixed steps
+            self.state.min_steps = [[None, 0]]
+        if self.state.min_steps[-1][0] != self.config.min_step:
+            self.state.min_steps.append([self.config.min_step, self.state.round])
+            if self.config.min_step is None:
+                self.state.step_now = None
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
@@ -561,8 +586,11 @@ class Evolution:
             row["jacobian_success"] = float(signal.mean())
             row["jacobian_norm"] = float(np.linalg.norm(jacobian))
         heading = deps.direction(alpha, self.goal, jacobian, cfg.direction_weight)
-        nxt = deps.step(alpha, self.goal, heading, cfg.step, cfg.step_metric)
-        self._record_round(success, failed_probe=st.round_failed)
+        size = st.step_now or cfg.step
+        nxt = deps.step(alpha, self.goal, heading, size, cfg.step_metric)
+        self._record_round(success, failed_probe=st.round_failed, step=size)
+        if cfg.min_step is not None:
+            st.step_now = next_step(size, st.round_failed, cfg.step, cfg.min_step)
         st.alpha = [float(a) for a in nxt]
         st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         st.round += 1
@@ -632,11 +660,12 @@ class Evolution:
         st.probing = False
         return row
 
-    def _record_round(self, success: float, failed_probe: bool) -> None:
-        """A row of the alpha path: the robot the round ran on, the success that passed it, the cost so far."""
+    def _record_round(self, success: float, failed_probe: bool, step: float | None = None) -> None:
+        """A row of the alpha path: the robot the round ran on, the success that passed it, the cost so far,
+        and the size of the step it took from there (None at the goal)."""
         st = self.state
         st.path.append({"round": st.round, "success": success, "steps": st.steps, "wall_s": st.wall_s,
-                        "failed_probe": bool(failed_probe), "alpha": [float(a) for a in st.alpha]})
+                        "failed_probe": bool(failed_probe), "step": step, "alpha": [float(a) for a in st.alpha]})
 
     def _evaluate_goal(self, seed: int) -> float:
         """Deterministic success on the target robot itself, from the demonstration's initial state."""
@@ -676,7 +705,7 @@ class Evolution:
                     log.write({name: row.get(name, "") for name in PROGRESS_FIELDS})
                     scalars.write(row, st.batch - 1)
                     self.save_checkpoint()
-                    _write_path(self.run_dir / PATH, st.path, self.space.names)
+                    _write_path(self.run_dir / PATH, st.path, self.space.names, cfg.step)
                     bar.set_postfix({"round": st.round, "|goal-a|": f"{row['distance']:.3f}",
                                      "success": f"{row['success_rate']:.2f}", "steps": st.steps})
                     bar.update(1)
@@ -700,7 +729,7 @@ class Evolution:
         overhead, switch = timing_fractions(st.timings, st.wall_s, self.sampler.n_workers)
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
-            "step_metric": cfg.step_metric, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
+            "step_metric": cfg.step_metric, "min_steps": st.min_steps, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
             "jacobian_actions": cfg.jacobian_actions if cfg.method == "deps" else None, "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
@@ -724,6 +753,12 @@ class Evolution:
         return out
 
 
+def next_step(size: float, probe_failed: bool, step: float, min_step: float) -> float:
+    """The step control's next step (module docstring, step 4): half of ``size`` after a round whose
+    probe failed, never below ``min_step``; twice it after one whose probe passed, never above ``step``."""
+    return max(min_step, size / 2) if probe_failed else min(step, size * 2)
+
+
 def passes(success: float, threshold: float) -> bool:
     """Whether a success rate reaches a threshold given to three decimals (q = 0.667 is two thirds: 8 of 12 pass)."""
     return round(float(success), 3) >= threshold
@@ -740,15 +775,21 @@ def _farthest(alpha: np.ndarray, goal: np.ndarray, sample_range: float) -> np.nd
     return np.clip(alpha + sample_range * np.sign(goal - alpha), np.minimum(alpha, goal), np.maximum(alpha, goal))
 
 
-def _write_path(path: Path, rows: list, names: list[str]) -> None:
-    """The alpha path, one row per round (alpha, the success that passed it, the steps spent so far); atomic."""
+PATH_COLUMNS = ("round", "success", "steps", "wall_s", "failed_probe", "step")  # then one column per parameter
+
+
+def _write_path(path: Path, rows: list, names: list[str], step: float) -> None:
+    """The alpha path, one row per round (alpha, the success that passed it, the steps spent so far, the
+    step taken from it: ``step`` for rounds of a checkpoint that predates the column, empty at the goal); atomic."""
     tmp = path.with_suffix(".csv.tmp")
     with open(tmp, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["round", "success", "steps", "wall_s", "failed_probe"] + list(names))
+        writer.writerow(list(PATH_COLUMNS) + list(names))
         for row in rows:
+            taken = row.get("step", step if row["alpha"] != [1.0] * len(names) else None)
             writer.writerow([row["round"], row["success"], row["steps"], round(row["wall_s"], 2),
-                             int(row["failed_probe"])] + [f"{a:.6f}" for a in row["alpha"]])
+                             int(row["failed_probe"]), "" if taken is None else f"{taken:.6g}"]
+                            + [f"{a:.6f}" for a in row["alpha"]])
     os.replace(tmp, path)
 
 

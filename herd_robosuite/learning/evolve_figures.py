@@ -97,12 +97,13 @@ def plot_runs(paths: dict, out, title: str = "", ends: dict | None = None) -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from herd_robosuite.learning.evolve import PATH_COLUMNS
     from herd_robosuite.learning.logging_utils import read_csv
 
     fig, ax = plt.subplots(figsize=(9, 4.5))
     for label, csv_path in paths.items():
         rows = read_csv(csv_path)
-        names = [name for name in rows[0] if name not in ("round", "success", "steps", "wall_s", "failed_probe")]
+        names = [name for name in rows[0] if name not in PATH_COLUMNS]
         steps = np.array([float(r["steps"]) for r in rows])
         alpha = np.array([[float(r[name]) for name in names] for r in rows]).mean(axis=1)
         line, = ax.plot(steps, alpha, lw=1.4, label=label)
