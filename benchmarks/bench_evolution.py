@@ -580,7 +580,7 @@ def main() -> int:
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
-            how = f"continuing {continues} past its cap" if continues else "resuming" if config.resume else "new"
+            how = f"continuing {continues}" if continues else "resuming" if config.resume else "new"
             print(f"== {run_dir.name} ({how})", flush=True)
             result = evolve(config)
             render_run(run_dir)

@@ -426,7 +426,7 @@ def test_the_step_control_halves_after_a_failed_probe_and_doubles_after_a_passed
 
 
 def test_each_round_steps_as_the_step_control_says_and_a_resume_may_switch_it(tmp_path, monkeypatch):
-    """Rounds whose probe failed halve the next step (to min_step), rounds that passed double it (to xi);
+    """A round whose probe failed steps half the last step (to min_step), one that passed twice it (to xi);
     the path records each step, and a resume without the control goes back to xi and says from which round."""
     from herd_robosuite.learning import evolve as evolve_module
 
@@ -443,7 +443,7 @@ def test_each_round_steps_as_the_step_control_says_and_a_resume_may_switch_it(tm
     result = evolve(_quick(run_dir, max_steps=2000, **options))
     steps, failed, path = rounds(run_dir)
     assert failed[:5] == [True, True, True, False, False]
-    assert steps[:5] == [0.2, 0.1, 0.05, 0.05, 0.1]
+    assert steps[:5] == [0.1, 0.05, 0.05, 0.1, 0.2]
     assert np.allclose(np.linalg.norm(np.diff(path, axis=0), axis=1), steps[:-1], atol=1e-4)  # taken (path.csv: 6 decimals)
     assert result["min_steps"] == [[0.05, 0]]
     result = evolve(_quick(run_dir, max_steps=2600, resume=True, **dict(options, min_step=None)))

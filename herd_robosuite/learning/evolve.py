@@ -37,10 +37,10 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    ``l2`` (default: a step of length xi in [0, 1]^D, 211 rounds along the line
    for D = 40) or ``linf`` (every parameter of the line advances by xi, 34 rounds).
    Within one step of the goal the step lands on it.
-   **Step control** (``min_step``; off by default, Table 3's fixed xi): the step a
-   round takes halves after a round whose probe of its robot failed, down to
-   ``min_step``, and doubles after a round whose probe passed, back up to xi, the
-   step-length rule of numerical continuation. Where the next robot lies outside
+   **Step control** (``min_step``; off by default, Table 3's fixed xi): a round whose
+   probe failed (the last step led out of what the policy could do) steps half as far
+   as the last step, down to ``min_step``; a round whose probe passed steps twice as
+   far, back up to xi: the step-length rule of numerical continuation. Where the next robot lies outside
    the policy's basin, every fixed step relearns the grasp: on the Sawyer's shapes'
    contact fade (version 2 of the robots, alpha mean 0.74) the kept policy's mean
    action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
@@ -343,7 +343,7 @@ class EvolveState:
     wall_s: float = 0.0
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
-    step_now: float | None = None  # the next round's step under the step control (None: the config's step)
+    last_step: float | None = None  # the step the last round took under the step control (None: xi)
     min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
@@ -481,8 +481,6 @@ class Evolution:
             self.state.min_steps = [[None, 0]]
         if self.state.min_steps[-1][0] != self.config.min_step:
             self.state.min_steps.append([self.config.min_step, self.state.round])
-            if self.config.min_step is None:
-                self.state.step_now = None
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
@@ -586,11 +584,11 @@ class Evolution:
             row["jacobian_success"] = float(signal.mean())
             row["jacobian_norm"] = float(np.linalg.norm(jacobian))
         heading = deps.direction(alpha, self.goal, jacobian, cfg.direction_weight)
-        size = st.step_now or cfg.step
+        size = cfg.step
+        if cfg.min_step is not None:
+            size = st.last_step = next_step(st.last_step or cfg.step, st.round_failed, cfg.step, cfg.min_step)
         nxt = deps.step(alpha, self.goal, heading, size, cfg.step_metric)
         self._record_round(success, failed_probe=st.round_failed, step=size)
-        if cfg.min_step is not None:
-            st.step_now = next_step(size, st.round_failed, cfg.step, cfg.min_step)
         st.alpha = [float(a) for a in nxt]
         st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         st.round += 1
@@ -754,8 +752,8 @@ class Evolution:
 
 
 def next_step(size: float, probe_failed: bool, step: float, min_step: float) -> float:
-    """The step control's next step (module docstring, step 4): half of ``size`` after a round whose
-    probe failed, never below ``min_step``; twice it after one whose probe passed, never above ``step``."""
+    """The step control (module docstring, step 4): the step of a round whose probe failed is half the last
+    step ``size``, never below ``min_step``; of one whose probe passed, twice it, never above ``step``."""
     return max(min_step, size / 2) if probe_failed else min(step, size * 2)
 
 
