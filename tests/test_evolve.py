@@ -425,12 +425,13 @@ def test_the_step_control_halves_after_a_failed_probe_and_doubles_after_a_passed
         config_from_preset("quick", run_dir="unused", min_step=0.3)  # above quick's step of 0.2
 
 
-def test_each_round_steps_as_the_step_control_says_and_a_resume_may_switch_it(tmp_path, monkeypatch):
-    """A round whose probe failed steps half the last step (to min_step), one that passed twice it (to xi);
-    the path records each step, and a resume without the control goes back to xi and says from which round."""
+def test_the_step_control_takes_back_a_step_that_fails_and_trains_only_at_min_step(tmp_path, monkeypatch):
+    """A new robot that fails is replaced by one half the step from the last robot passed, the policy untouched,
+    down to min_step, where the round trains; a passed probe doubles the next step, up to xi. The path records
+    the steps taken, and a resume without the control goes back to xi and says from which round."""
     from herd_robosuite.learning import evolve as evolve_module
 
-    script = iter([False, True, False, True, False, True, True, True])  # each batch's measurement
+    script = iter([True, False, False, False, True, True, True])  # each batch's measurement, then all pass
     monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: next(script, True))
 
     def rounds(run_dir):
@@ -440,13 +441,16 @@ def test_each_round_steps_as_the_step_control_says_and_a_resume_may_switch_it(tm
 
     run_dir = tmp_path / "run"
     options = dict(method="linear", episodes=4, horizon=40, min_step=0.05)
-    result = evolve(_quick(run_dir, max_steps=2000, **options))
+    result = evolve(_quick(run_dir, max_steps=1500, **options))
+    with open(run_dir / PROGRESS, newline="") as handle:
+        kinds = [row["kind"] for row in csv.DictReader(handle)]
+    assert kinds[:6] == ["probe", "reject", "reject", "probe", "train", "probe"], kinds
+    assert result["npg_updates"] == 1  # the robot min_step away; a step taken back trains nothing
     steps, failed, path = rounds(run_dir)
-    assert failed[:5] == [True, True, True, False, False]
-    assert steps[:5] == [0.1, 0.05, 0.05, 0.1, 0.2]
-    assert np.allclose(np.linalg.norm(np.diff(path, axis=0), axis=1), steps[:-1], atol=1e-4)  # taken (path.csv: 6 decimals)
+    assert steps[:4] == [0.05, 0.05, 0.1, 0.2] and failed[:3] == [False, True, False]
+    assert np.allclose(np.linalg.norm(np.diff(path, axis=0), axis=1), steps[:-1], atol=1e-4)  # path.csv: 6 decimals
     assert result["min_steps"] == [[0.05, 0]]
-    result = evolve(_quick(run_dir, max_steps=2600, resume=True, **dict(options, min_step=None)))
+    result = evolve(_quick(run_dir, max_steps=2100, resume=True, **dict(options, min_step=None)))
     switched = len(steps)
     assert result["min_steps"] == [[0.05, 0], [None, switched]]
     steps, _, _ = rounds(run_dir)

@@ -37,17 +37,22 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    ``l2`` (default: a step of length xi in [0, 1]^D, 211 rounds along the line
    for D = 40) or ``linf`` (every parameter of the line advances by xi, 34 rounds).
    Within one step of the goal the step lands on it.
-   **Step control** (``min_step``; off by default, Table 3's fixed xi): a round whose
-   probe failed (the last step led out of what the policy could do) steps half as far
-   as the last step, down to ``min_step``; a round whose probe passed steps twice as
-   far, back up to xi: the step-length rule of numerical continuation. Where the next robot lies outside
+   **Step control** (``min_step``; off by default, Table 3's fixed xi), the step-length
+   rule of numerical continuation. A step whose new robot fails its measurement is
+   taken back: the robot goes to half that step from the last robot passed (along the
+   same direction), with the policy as it stood there, no NPG step taken (a ``reject``
+   batch). Only a robot a ``min_step`` step away is trained on, as Table 3 trains on
+   every one. After a round whose probe passed, the next step is twice the last, back
+   up to xi; after one that trained, half of it (never below ``min_step``). Where the next robot lies outside
    the policy's basin, every fixed step relearns the grasp: on the Sawyer's shapes'
    contact fade (version 2 of the robots, alpha mean 0.74) the kept policy's mean
    action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
    17 % within 0.002 and none within 0.0047, where the step of 0.03 lands, and
-   rounds there cost 30,000-90,000 steps against 5,000-10,000 before it. Each
-   round's step is in the path (``step``); a resumed run may switch the control,
-   and ``state.min_steps`` records from which round it ran with which.
+   rounds there cost 30,000-90,000 steps against 5,000-10,000 before it; in round 168
+   the policy scored 0 on the new robot for 50 batches. Each round's step is in the
+   path (``step``); a resumed run may switch the control, and ``state.min_steps``
+   records from which round it ran with which (a run resumed in a round it was
+   training in takes that round's step back with the round's best-measured policy).
 5. **At the goal**, batches on the target robot itself, an NPG step whenever the
    batch falls short of ``goal_success`` (0.8); once one reaches it, the
    deterministic policy is evaluated there (``eval_episodes``), and the run ends
@@ -343,7 +348,7 @@ class EvolveState:
     wall_s: float = 0.0
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
-    last_step: float | None = None  # the step the last round took under the step control (None: xi)
+    last_step: float | None = None  # the step that led to alpha under the step control (None: xi)
     min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
@@ -552,6 +557,10 @@ class Evolution:
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
         if not passes(success, cfg.success_threshold):
+            if self._takes_back_step():
+                self._take_back_step()
+                row["kind"] = "reject"
+                return row
             training = [] if mean_gate else list(episodes)  # deterministic episodes are never training data
             if mean_gate or on_alpha:  # NPG learns from sampled episodes on the drawn robots
                 ahead = self._sample(drawn, seed + 3)
@@ -596,6 +605,28 @@ class Evolution:
         if np.array_equal(nxt, self.goal):
             st.phase = "goal"
         return row
+
+    def _takes_back_step(self) -> bool:
+        """Whether the step control takes back the step to a robot that failed (module docstring, step 4)."""
+        cfg, st = self.config, self.state
+        return cfg.min_step is not None and bool(st.path) and (st.last_step or cfg.step) > cfg.min_step
+
+    def _take_back_step(self) -> None:
+        """Half the step from the last robot passed, along the same direction, with the policy as it stood there
+        (a round that had trained on the robot given up puts back its best-measured policy)."""
+        cfg, st = self.config, self.state
+        if not st.probing and self._kept is not None:
+            self.policy = restore_learner(self._kept[0], self._kept[1], self.policy, self.baseline)
+            self.npg.policy = self.policy
+        size = max(cfg.min_step, (st.last_step or cfg.step) / 2)
+        last = np.asarray(st.path[-1]["alpha"])
+        jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
+        heading = deps.direction(last, self.goal, jacobian, cfg.direction_weight)
+        st.alpha = [float(a) for a in deps.step(last, self.goal, heading, size, cfg.step_metric)]
+        st.last_step = st.path[-1]["step"] = size  # the step the last robot's row says it took
+        st.probing, st.round_failed, st.barren, st.best_success = True, False, 0, None
+        if np.array_equal(np.asarray(st.alpha), self.goal):
+            st.phase = "goal"
 
     def _collapsed(self, success: float, ahead: float) -> bool:
         """Before a step on a batch that fell short: keep the learner if it measured best in its round (the
