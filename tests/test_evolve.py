@@ -428,7 +428,8 @@ def test_the_step_control_halves_after_a_failed_probe_and_doubles_after_a_passed
 def test_the_step_control_takes_back_a_step_that_fails_and_trains_only_at_min_step(tmp_path, monkeypatch):
     """A new robot that fails is replaced by one half the step from the last robot passed, the policy untouched,
     down to min_step, where the round trains; a passed probe doubles the next step, up to xi. The path records
-    the steps taken, and a resume without the control goes back to xi and says from which round."""
+    the steps taken, robots ahead are drawn no farther than the last step, and a resume without the control
+    goes back to xi and says from which round."""
     from herd_robosuite.learning import evolve as evolve_module
 
     script = iter([True, False, False, False, True, True, True])  # each batch's measurement, then all pass
@@ -440,11 +441,14 @@ def test_the_step_control_takes_back_a_step_that_fails_and_trains_only_at_min_st
         return [float(r["step"]) for r in rows], [r["failed_probe"] == "1" for r in rows], np.array(_path(run_dir))
 
     run_dir = tmp_path / "run"
-    options = dict(method="linear", episodes=4, horizon=40, min_step=0.05)
+    options = dict(method="linear", episodes=4, horizon=40, min_step=0.05, sample_range=0.08)
     result = evolve(_quick(run_dir, max_steps=1500, **options))
     with open(run_dir / PROGRESS, newline="") as handle:
-        kinds = [row["kind"] for row in csv.DictReader(handle)]
+        rows = list(csv.DictReader(handle))
+    kinds = [row["kind"] for row in rows]
     assert kinds[:6] == ["probe", "reject", "reject", "probe", "train", "probe"], kinds
+    drawn = [float(row["sample_range"]) for row in rows]  # robots ahead within r, or the last step if smaller
+    assert drawn[2] == drawn[3] == 0.05 and drawn[5] == pytest.approx(0.08 * 0.995 ** 3, rel=1e-6)  # three passes
     assert result["npg_updates"] == 1  # the robot min_step away; a step taken back trains nothing
     steps, failed, path = rounds(run_dir)
     assert steps[:4] == [0.05, 0.05, 0.1, 0.2] and failed[:3] == [False, True, False]

@@ -43,7 +43,10 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    same direction), with the policy as it stood there, no NPG step taken (a ``reject``
    batch). Only a robot a ``min_step`` step away is trained on, as Table 3 trains on
    every one. After a round whose probe passed, the next step is twice the last, back
-   up to xi; after one that trained, half of it (never below ``min_step``). Where the next robot lies outside
+   up to xi; after one that trained, half of it (never below ``min_step``). Robots
+   ahead, for NPG and the Jacobian, are drawn within r or that last step per
+   parameter, the smaller: at r = 0.0129 on the fade, every one of the Jacobian's 71
+   robots ahead failed, each a full episode, 15,000 steps a fit for a slope of noise. Where the next robot lies outside
    the policy's basin, every fixed step relearns the grasp: on the Sawyer's shapes'
    contact fade (version 2 of the robots, alpha mean 0.74) the kept policy's mean
    action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
@@ -540,7 +543,13 @@ class Evolution:
 
     def _neighbours(self, count: int, seed: int, stream: int) -> np.ndarray:
         rng = np.random.default_rng([self.config.seed, seed % (2**63), stream])
-        return deps.neighbours(self.state.alpha, self.goal, self.state.sample_range, count, rng)
+        return deps.neighbours(self.state.alpha, self.goal, self._drawn_within(), count, rng)
+
+    def _drawn_within(self) -> float:
+        """How far ahead, per parameter, robots are drawn: r, and under the step control never beyond the
+        step that led to alpha (module docstring, step 4)."""
+        cfg, st = self.config, self.state
+        return st.sample_range if cfg.min_step is None else min(st.sample_range, st.last_step or cfg.step)
 
     def _path_batch(self, seed: int) -> dict:
         """One batch of step 1; on success, steps 2-4 (see the module docstring)."""
@@ -552,7 +561,7 @@ class Evolution:
         # Where the policy is judged. The task is deterministic, so on alpha itself the mean action's
         # episodes would all be the same: eval_episodes of them say it.
         robots = np.tile(alpha, (cfg.eval_episodes if mean_gate else cfg.episodes, 1)) if on_alpha else drawn
-        self._hold_idle(_farthest(alpha, self.goal, st.sample_range))
+        self._hold_idle(_farthest(alpha, self.goal, self._drawn_within()))
         episodes = self._sample(robots, seed, deterministic=mean_gate)
         row = {"kind": "probe" if st.probing else "train", **batch_summary(episodes)}
         success = row["success_rate"]
@@ -727,7 +736,7 @@ class Evolution:
                     row = self._path_batch(seed) if st.phase == "path" else self._goal_batch(seed)
                     row.update(iteration=st.batch, round=at_round, phase=at_phase, steps_total=st.steps,
                                distance=float(np.linalg.norm(self.goal - at_alpha)),
-                               sample_range=st.sample_range)
+                               sample_range=self._drawn_within())
                     st.batch += 1
                     st.wall_s += time.perf_counter() - start
                     row["wall_s"] = st.wall_s
