@@ -52,7 +52,7 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
    17 % within 0.002 and none within 0.0047, where the step of 0.03 lands, and
    rounds there cost 30,000-90,000 steps against 5,000-10,000 before it; in round 168
-   the policy scored 0 on the new robot for 50 batches. Each round's step is in the
+   the policy scored 0 on the new robot for 33 batches. Each round's step is in the
    path (``step``); a resumed run may switch the control, and ``state.min_steps``
    records from which round it ran with which (a run resumed in a round it was
    training in takes that round's step back with the round's best-measured policy).
