@@ -45,17 +45,17 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    every one. After a round whose probe passed, the next step is twice the last, back
    up to xi; after one that trained, half of it (never below ``min_step``). Robots
    ahead, for NPG and the Jacobian, are drawn within r or that last step per
-   parameter, the smaller: at r = 0.0129 on the fade, every one of the Jacobian's 71
-   robots ahead failed, each a full episode, 15,000 steps a fit for a slope of noise. Where the next robot lies outside
-   the policy's basin, every fixed step relearns the grasp: on the Sawyer's shapes'
-   contact fade (version 2 of the robots, alpha mean 0.74) the kept policy's mean
-   action succeeded on 92 % of the robots drawn within 0.001 per parameter ahead,
-   17 % within 0.002 and none within 0.0047, where the step of 0.03 lands, and
-   rounds there cost 30,000-90,000 steps against 5,000-10,000 before it; in round 168
-   the policy scored 0 on the new robot for 33 batches. Each round's step is in the
-   path (``step``); a resumed run may switch the control, and ``state.min_steps``
-   records from which round it ran with which (a run resumed in a round it was
-   training in takes that round's step back with the round's best-measured policy).
+   parameter, the smaller. Each round's step is in the path (``step``); a resumed run
+   may switch the control, and ``state.min_steps`` records from which round (a run
+   resumed in a round it was training in takes that round's step back, with the
+   round's best-measured policy).
+   Why: on the Sawyer's shapes' contact fade (version 2 of the robots, alpha mean
+   0.74) the kept policy's mean action succeeded on 92 % of the robots drawn within
+   0.001 per parameter ahead and on none within 0.0047, where a step of 0.03 lands;
+   rounds there cost 30,000-90,000 steps, and in round 168 the policy scored 0 on the
+   new robot for 33 batches. What it did there: with ``min_step`` 0.00375 it
+   advanced one fixed step's length of path for 175,883 steps, 2-6x a fixed round
+   (README, Evolution): robots an eighth of a step away still needed relearning.
 5. **At the goal**, batches on the target robot itself, an NPG step whenever the
    batch falls short of ``goal_success`` (0.8); once one reaches it, the
    deterministic policy is evaluated there (``eval_episodes``), and the run ends
