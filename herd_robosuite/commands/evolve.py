@@ -68,9 +68,9 @@ def register(subparsers) -> None:
     ev.add_argument("--step-metric", choices=STEP_METRICS,
                     help="l2: steps of length xi in [0,1]^D (default); linf: every parameter by at most xi")
     ev.add_argument("--min-step", type=float,
-                    help="step control: halve the step after a round whose probe of the new robot failed, down "
-                         "to this, and double it after one that passed, back up to xi (default: off, every step "
-                         "xi); a resumed run may switch it")
+                    help="step control: a step whose new robot fails is taken back and halved, down to this "
+                         "(only there does the policy train); after a probe that passed the next step doubles, "
+                         "back up to xi (default: off, every step xi); a resumed run may switch it")
     ev.add_argument("--jacobian-samples", type=int, help="robots per Jacobian estimate n (Table 3: 72)")
     ev.add_argument("--jacobian", choices=JACOBIAN_MODES,
                     help="every-round (default) or on-failure: only in rounds whose probe of the new robot failed")
