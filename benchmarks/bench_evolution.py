@@ -293,8 +293,8 @@ def write_tables(rows: list[dict]) -> None:
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "
              "`gate`: what passes the thresholds, the sampled training batch or the policy's mean "
              "(`herd evolve --gate`). `step`: the evolution step xi of every round (fixed) or under the step "
-             "control, halved after a failed probe down to its min and doubled after a passed one (`--min-step`; "
-             "fixed for every row before it). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
+             "control, where a step whose robot fails is taken back and halved down to its min, and one after a "
+             "passed probe doubles (`--min-step`; fixed for every row before it). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
              "action (`--jacobian-actions`; the gate's actions for every row before it). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
@@ -573,7 +573,7 @@ def main() -> int:
                 before.append((name_of(DEFAULT_CAP, version=version), None))
                 if restores:
                     before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
-            if config.min_step is not None:  # the same cell with fixed steps
+            if config.min_step is not None and args.continues:  # the same cell with fixed steps, only when named
                 before += [(name_of(DEFAULT_CAP, version=version, min_step=None), None) for version in versions]
             before = before[1:]  # the first is the cell itself
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
