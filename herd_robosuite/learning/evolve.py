@@ -351,7 +351,6 @@ class EvolveState:
     wall_s: float = 0.0
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
-    last_step: float | None = None  # the step that led to alpha under the step control (None: xi)
     min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
@@ -477,7 +476,9 @@ class Evolution:
         self.policy = restore_learner({k: v for k, v in tensors.items() if not k.startswith("kept.")}, meta,
                                       self.policy, self.baseline)
         self.npg.policy = self.policy
-        self.state = EvolveState(**{"morph_versions": [[1, 0]], **meta["state"]})  # 1: before versions were kept
+        state = dict(meta["state"])
+        state.pop("last_step", None)  # kept by the step control's first checkpoints: their path's last row says it
+        self.state = EvolveState(**{"morph_versions": [[1, 0]], **state})  # 1: before versions were kept
         written = self.state.morph_versions[-1][0]
         if written != MORPH_VERSION:
             if not self.config.accept_morph_change:
@@ -548,8 +549,20 @@ class Evolution:
     def _drawn_within(self) -> float:
         """How far ahead, per parameter, robots are drawn: r, and under the step control never beyond the
         step that led to alpha (module docstring, step 4)."""
-        cfg, st = self.config, self.state
-        return st.sample_range if cfg.min_step is None else min(st.sample_range, st.last_step or cfg.step)
+        st = self.state
+        return st.sample_range if self.config.min_step is None else min(st.sample_range, self._last_step())
+
+    def _last_step(self) -> float:
+        """The step that led to alpha, as the last robot passed records it (xi before the first, and for
+        the rows of a checkpoint that predates the column)."""
+        st = self.state
+        return (st.path[-1].get("step") if st.path else None) or self.config.step
+
+    def _stepped(self, alpha: np.ndarray, size: float) -> np.ndarray:
+        """The robot ``size`` from ``alpha`` along the direction of the last Jacobian (steps 3-4)."""
+        jacobian = None if self.state.jacobian is None else np.asarray(self.state.jacobian)
+        heading = deps.direction(alpha, self.goal, jacobian, self.config.direction_weight)
+        return deps.step(alpha, self.goal, heading, size, self.config.step_metric)
 
     def _path_batch(self, seed: int) -> dict:
         """One batch of step 1; on success, steps 2-4 (see the module docstring)."""
@@ -601,14 +614,13 @@ class Evolution:
             row["kind"] = "probe+jacobian" if st.probing else "train+jacobian"
             row["jacobian_success"] = float(signal.mean())
             row["jacobian_norm"] = float(np.linalg.norm(jacobian))
-        heading = deps.direction(alpha, self.goal, jacobian, cfg.direction_weight)
+        st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         size = cfg.step
         if cfg.min_step is not None:
-            size = st.last_step = next_step(st.last_step or cfg.step, st.round_failed, cfg.step, cfg.min_step)
-        nxt = deps.step(alpha, self.goal, heading, size, cfg.step_metric)
+            size = next_step(self._last_step(), st.round_failed, cfg.step, cfg.min_step)
+        nxt = self._stepped(alpha, size)
         self._record_round(success, failed_probe=st.round_failed, step=size)
         st.alpha = [float(a) for a in nxt]
-        st.jacobian = None if jacobian is None else [float(j) for j in jacobian]
         st.round += 1
         st.probing, st.round_failed, st.barren = True, False, 0
         if np.array_equal(nxt, self.goal):
@@ -618,21 +630,17 @@ class Evolution:
     def _takes_back_step(self) -> bool:
         """Whether the step control takes back the step to a robot that failed (module docstring, step 4)."""
         cfg, st = self.config, self.state
-        return cfg.min_step is not None and bool(st.path) and (st.last_step or cfg.step) > cfg.min_step
+        return cfg.min_step is not None and bool(st.path) and self._last_step() > cfg.min_step
 
     def _take_back_step(self) -> None:
         """Half the step from the last robot passed, along the same direction, with the policy as it stood there
         (a round that had trained on the robot given up puts back its best-measured policy)."""
         cfg, st = self.config, self.state
         if not st.probing and self._kept is not None:
-            self.policy = restore_learner(self._kept[0], self._kept[1], self.policy, self.baseline)
-            self.npg.policy = self.policy
-        size = max(cfg.min_step, (st.last_step or cfg.step) / 2)
-        last = np.asarray(st.path[-1]["alpha"])
-        jacobian = None if st.jacobian is None else np.asarray(st.jacobian)
-        heading = deps.direction(last, self.goal, jacobian, cfg.direction_weight)
-        st.alpha = [float(a) for a in deps.step(last, self.goal, heading, size, cfg.step_metric)]
-        st.last_step = st.path[-1]["step"] = size  # the step the last robot's row says it took
+            self._reinstate_kept()
+        size = max(cfg.min_step, self._last_step() / 2)
+        st.alpha = [float(a) for a in self._stepped(np.asarray(st.path[-1]["alpha"]), size)]
+        st.path[-1]["step"] = size  # the step the last robot passed took, now
         st.probing, st.round_failed, st.barren, st.best_success = True, False, 0, None
         if np.array_equal(np.asarray(st.alpha), self.goal):
             st.phase = "goal"
@@ -658,10 +666,13 @@ class Evolution:
 
     def _restore_kept(self) -> None:
         """Put the round's best-measured learner back in place of a policy that stopped succeeding."""
-        self.policy = restore_learner(self._kept[0], self._kept[1], self.policy, self.baseline)
-        self.npg.policy = self.policy
+        self._reinstate_kept()
         self.state.barren = 0
         self.state.restores += 1
+
+    def _reinstate_kept(self) -> None:
+        self.policy = restore_learner(self._kept[0], self._kept[1], self.policy, self.baseline)
+        self.npg.policy = self.policy
 
     def _goal_batch(self, seed: int) -> dict:
         """One batch of step 5 on the target robot; the run ends once the evaluation there reaches ``goal_success``."""
