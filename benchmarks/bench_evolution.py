@@ -29,7 +29,7 @@ from herd_robosuite.learning.serialization import write_json  # noqa: E402  (aft
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
-ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "step_metric", "min_steps", "gate", "gate_robots", "sample_range",
+ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "jacobian_designs", "step_metric", "min_steps", "gate", "gate_robots", "sample_range",
             "hold_new_inputs", "collapse_patience", "exploration_scale", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "morph_versions", "command")
@@ -45,18 +45,20 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
               gate: str = "sampled", max_steps: int = DEFAULT_CAP, held: bool = False,
               gate_robots: str = "neighbourhood", sample_range: float = UNNAMED_RANGE, collapse_patience: int = 0,
               morph_version: int = 1, exploration_scale: float = 1.0, jacobian_actions: str | None = None,
-              min_step: float | None = None) -> str:
+              min_step: float | None = None, jacobian_design: str = "random") -> str:
     """The run folder's name; ``held``: the inputs idle on the hand held (``hold_new_inputs``),
     ``gate_robots="alpha"`` (``on-alpha``), a sample range other than 0.1 (``r0.03``, as every
     run since 0.03 became the default), a collapsed policy put back (``restore3``), the robots'
     version where it is not the first (``fade``, :data:`MORPH_TAGS`) and a carried policy's exploration
     scale other than 1 (``std0.5``), a ``deps`` Jacobian on the mean action under the sampled gate
-    (``jac-mean``) and the step control's smallest step (``minstep0.00375``), none of them in older names."""
+    (``jac-mean``), one robot per parameter for it (``jac-coord``) and the step control's smallest step
+    (``minstep0.00375``), none of them in older names."""
     from herd_robosuite.learning.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
     mean_jacobian = method == "deps" and jacobian_actions == "mean" and gate != "mean"  # gate-mean implies it
     parts = ([target, method] + ([jacobian] if method == "deps" else []) + (["jac-mean"] if mean_jacobian else [])
+             + (["jac-coord"] if method == "deps" and jacobian_design == "coordinate" else [])
              + [preset, metric]
              + (["gate-mean"] if gate == "mean" else []) + (["on-alpha"] if on_alpha else [])
              + (["held"] if held else [])
@@ -84,7 +86,8 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
     ``source``: the folder to continue, one of those candidates, in place of the largest cap (a
     policy that fails on today's robots where its run stopped is better continued from earlier). A
     source named so may also be a run that has not reached its cap, of an earlier form of the cell (one
-    without the step control): the copy goes on from where it stands, under the new form's settings.
+    without the step control, or with random Jacobian draws): the copy goes on from where it stands, under
+    the new form's settings.
     """
     import re
     import shutil
@@ -206,7 +209,8 @@ def row_folder(row: dict) -> Path:
                             held=bool(row.get("hold_new_inputs")), gate_robots=_gate_robots(row),
                             sample_range=_sample_range(row), collapse_patience=_collapse_patience(row),
                             morph_version=_morph_version(row), exploration_scale=_exploration_scale(row),
-                            jacobian_actions=_jacobian_actions(row), min_step=_min_step(row))
+                            jacobian_actions=_jacobian_actions(row), min_step=_min_step(row),
+                            jacobian_design=_jacobian_designs(row)[-1][0])
 
 
 def _jacobian_actions(row: dict) -> str | None:
@@ -224,6 +228,11 @@ def _morph_version(row: dict) -> int:
 def _exploration_scale(row: dict) -> float:
     """A row's exploration scale (rows before the setting: 1; scratch refuses any other)."""
     return row.get("exploration_scale") or 1.0
+
+
+def _jacobian_designs(row: dict) -> list:
+    """A deps row's Jacobian designs, [design, first round] each (rows before the setting: random draws)."""
+    return row.get("jacobian_designs") or [["random", 0]]
 
 
 def _min_steps(row: dict) -> list:
@@ -295,7 +304,8 @@ def write_tables(rows: list[dict]) -> None:
              "(`herd evolve --gate`). `step`: the evolution step xi of every round (fixed) or under the step "
              "control, where a step whose robot fails is taken back and halved down to its min, and one after a "
              "passed probe doubles (`--min-step`; fixed for every row before it). `jacobian`: when a deps run estimates it, and with (mean) on the policy's mean "
-             "action (`--jacobian-actions`; the gate's actions for every row before it). `new inputs`: the carried policy's weights on the inputs idle on the hand "
+             "action (`--jacobian-actions`; the gate's actions for every row before it), and coordinate where its robots "
+             "advance one parameter each (`--jacobian-design`; random draws for every row before it). `new inputs`: the carried policy's weights on the inputs idle on the hand "
              "held at zero (`--hold-new-inputs`, the default since it was added) or trained (free; every row "
              "before it; n/a for scratch's fresh policy). `judged on`: where a round's policy must reach q, the "
              "robot alpha itself or the training batch's robots drawn ahead of it (every row before "
@@ -313,7 +323,9 @@ def write_tables(rows: list[dict]) -> None:
     if not rows:
         lines.append("| (none yet) | | | | | | | | | | | | | | | | | | | | | | | |")
     for r in rows:
-        jacobian = (r["jacobian"] or "") + (" (mean)" if _jacobian_actions(r) == "mean" else "")
+        designs = [d + (f" from round {n}" if n else "") for d, n in _jacobian_designs(r) if [d, n] != ["random", 0]]
+        how = ", ".join(d for d in ["mean" if _jacobian_actions(r) == "mean" else ""] + designs if d)
+        jacobian = (r["jacobian"] or "") + (f" ({how})" if how and r["method"] == "deps" else "")
         lines.append(f"| {r['target']} | {r['method']} | {jacobian} | {r['preset']} | {r['step_metric']} | "
                      f"{_step_cell(r)} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
@@ -531,6 +543,9 @@ def main() -> int:
     parser.add_argument("--jacobian-actions", choices=("sampled", "mean"),
                         help="the actions of a deps run's Jacobian episodes (herd evolve --jacobian-actions; "
                              "default: the gate's)")
+    parser.add_argument("--jacobian-design", choices=("random", "coordinate"),
+                        help="a deps run's Jacobian robots (herd evolve --jacobian-design; default random); with "
+                             "--continues, a run of the same cell with random draws goes on from where it stands")
     parser.add_argument("--min-step", type=float, default=None,
                         help="the step control's smallest step (herd evolve --min-step; default: off, fixed steps); "
                              "with --continues, a run of the same cell without it goes on from where it stands")
@@ -557,14 +572,15 @@ def main() -> int:
                                         collapse_patience=args.collapse_patience,
                                         exploration_scale=args.exploration_scale,
                                         jacobian_actions=args.jacobian_actions, min_step=args.min_step,
+                                        jacobian_design=args.jacobian_design,
                                         accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step: cell_name(  # noqa: E731
+            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step, design=config.jacobian_design: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
                 sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
                 exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions,
-                min_step=min_step)
+                min_step=min_step, jacobian_design=design)
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
             versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
@@ -573,8 +589,12 @@ def main() -> int:
                 before.append((name_of(DEFAULT_CAP, version=version), None))
                 if restores:
                     before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
-            if config.min_step is not None and args.continues:  # the same cell with fixed steps, only when named
-                before += [(name_of(DEFAULT_CAP, version=version, min_step=None), None) for version in versions]
+            if args.continues:  # the same cell with fixed steps or random draws, continued only when named
+                for min_step in dict.fromkeys([config.min_step, None]):
+                    for design in dict.fromkeys([config.jacobian_design, "random"]):
+                        if (min_step, design) != (config.min_step, config.jacobian_design):
+                            before += [(name_of(DEFAULT_CAP, version=version, min_step=min_step, design=design), None)
+                                       for version in versions]
             before = before[1:]  # the first is the cell itself
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -584,6 +604,8 @@ def main() -> int:
             print(f"== {run_dir.name} ({how})", flush=True)
             result = evolve(config)
             render_run(run_dir)
+            switches = ((f" --min-step {args.min_step:g}" if args.min_step else "")
+                        + (f" --jacobian-design {args.jacobian_design}" if args.jacobian_design else ""))
             command = (f"herd evolve --target {target} --method {method} --preset {args.preset} --seed {seed} "
                        f"--max-steps {args.max_steps} --workers {args.workers}"
                        + (f" --jacobian {jacobian}" if method == "deps" else "")
@@ -596,7 +618,7 @@ def main() -> int:
                           if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
                        + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else "")
                        + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else "")
-                       + (f" --min-step {args.min_step:g}" + (" --resume" if continues else "") if args.min_step else ""))
+                       + switches + (" --resume" if switches and continues and not args.accept_morph_change else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
@@ -608,7 +630,8 @@ def main() -> int:
                               and _morph_version(r) == _morph_version(row)
                               and _exploration_scale(r) == _exploration_scale(row)
                               and _jacobian_actions(r) == _jacobian_actions(row)
-                              and _min_steps(r) == _min_steps(row))
+                              and _min_steps(r) == _min_steps(row)
+                              and _jacobian_designs(r) == _jacobian_designs(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

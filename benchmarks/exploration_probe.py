@@ -28,6 +28,16 @@ steered around it (README, Evolution)::
     python benchmarks/exploration_probe.py \\
         benchmarks/results/evolution_runs/sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0 \\
         --kept --alpha 0.7542032219501575 --scales 1 --episodes 1 --jacobian 72 --jacobian-mean --seed 1
+
+With ``--advance DELTAS`` it also advances each parameter alone by each delta
+(toward its goal, clipped at 1) and names those whose advance alone makes the
+policy's mean action fail: a finite difference per parameter, one
+deterministic episode each (D + 1 episodes a delta), that says which of a
+cliff's parameters make it (README, Evolution)::
+
+    python benchmarks/exploration_probe.py \
+        benchmarks/results/evolution_runs/sawyer-deps-on-failure-jac-mean-default-l2-on-alpha-held-r0.03-restore3-fade-std0.5-minstep0.00375-cap3600k-seed0 \
+        --kept --scales 1 --episodes 1 --advance 0.003,0.01,0.03
 """
 from __future__ import annotations
 
@@ -106,6 +116,36 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
             "success_ahead": float(success[on_alpha:].mean()) if n_episodes > on_alpha else None}
 
 
+def advanced_alone(alpha: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
+    """The robots ``alpha`` with one parameter advanced by ``delta`` toward its goal (1), one row per
+    parameter not yet at its goal, and the index of the parameter each row advances."""
+    moved = np.flatnonzero(alpha < 1.0)
+    robots = np.tile(alpha, (len(moved), 1))
+    robots[np.arange(len(moved)), moved] = np.minimum(alpha[moved] + delta, 1.0)
+    return robots, moved
+
+
+def advance_alone(policy, factory, alpha: np.ndarray, names: list[str], deltas: list[float], workers: int) -> dict:
+    """The mean action's success on ``alpha`` and, for each delta, the parameters whose advance alone by it
+    makes the mean action fail (:func:`advanced_alone`; the episodes are deterministic: one a robot)."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.learning.sampler import Sampler
+
+    rows = [advanced_alone(alpha, delta) for delta in deltas]
+    robots = np.vstack([alpha[None]] + [r for r, _ in rows])
+    with Sampler(factory, n_workers=workers) as sampler:
+        episodes = sampler.sample(policy, n_episodes=len(robots), seed=0, horizon=EvolveConfig.horizon,
+                                  deterministic=True, episode_start=lambda index: (0, 0),
+                                  episode_alpha=lambda index: robots[index])
+    success = np.array([bool(ep.success) for ep in episodes])
+    breaks, offset = {}, 1
+    for delta, (_, moved) in zip(deltas, rows):
+        breaks[delta] = [names[i] for i, ok in zip(moved, success[offset:offset + len(moved)]) if not ok]
+        offset += len(moved)
+    return {"mean_action_success_on_alpha": float(success[0]), "fails_when_advanced_alone": breaks,
+            "parameters_advanced": {delta: len(moved) for delta, (_, moved) in zip(deltas, rows)}}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("source", type=Path, help="an evolution run folder, or a policy file")
@@ -122,7 +162,16 @@ def main() -> int:
                         help="the Jacobian's episodes take the policy's mean action, as under herd evolve --gate mean")
     parser.add_argument("--sample-range", type=float,
                         help="how far ahead the Jacobian's robots are drawn (default: the run's r; 0.03, herd evolve's default, for a file)")
+    parser.add_argument("--advance", metavar="DELTAS",
+                        help="also advance each parameter alone by each delta (comma-separated) and name those "
+                             "whose advance makes the mean action fail")
     args = parser.parse_args()
+    try:
+        deltas = [float(s) for s in args.advance.split(",")] if args.advance else []
+    except ValueError:
+        parser.error(f"--advance takes numbers separated by commas, got {args.advance!r}")
+    if not all(math.isfinite(d) and 0 < d <= 1 for d in deltas):
+        parser.error(f"every --advance delta must lie in (0, 1], got {args.advance!r}")
     try:
         scales = [float(s) for s in args.scales.split(",")]
     except ValueError:
@@ -171,6 +220,13 @@ def main() -> int:
                           "mean" if args.jacobian_mean else "sampled", "sample_range": sample_range,
                           "success_on_alpha": fit["success_on_alpha"], "success_ahead": fit["success_ahead"],
                           **summarise_jacobian(fit["jacobian"], alpha, list(load_space(target).names))}), flush=True)
+    if deltas:
+        found = advance_alone(policy, factory, alpha, list(load_space(target).names), deltas, args.workers)
+        for delta in deltas:
+            print(json.dumps({**where, "advance": delta,
+                              "mean_action_success_on_alpha": found["mean_action_success_on_alpha"],
+                              "parameters_advanced": found["parameters_advanced"][delta],
+                              "fails_when_advanced_alone": found["fails_when_advanced_alone"][delta]}), flush=True)
     return 0
 
 

@@ -6,6 +6,9 @@ uses them is :mod:`herd_robosuite.learning.evolve`.
 - :func:`neighbours`: robots ahead of ``alpha`` toward ``goal``, each coordinate
   advanced by a uniform fraction of the sample range ``r`` (never past the goal).
   The batches NPG trains on and the robots the Jacobian is estimated from.
+- :func:`coordinate_neighbours`: one robot per coordinate not at its goal, that
+  coordinate alone advanced by ``r``: the Jacobian's other design, whose least
+  squares is a finite difference per parameter.
 - :func:`fit_jacobian`: least squares of the task signal on the offsets,
   ``signal_i ~ c + J . delta_i``; the minimum-norm solution where the offsets do
   not determine every coordinate (fewer robots than parameters, or a coordinate
@@ -48,6 +51,19 @@ def neighbours(alpha, goal, sample_range: float, count: int, rng: np.random.Gene
         raise ValueError(f"the sample range must be >= 0, got {sample_range}")
     offsets = rng.uniform(0.0, 1.0, size=(int(count), alpha.size)) * sample_range * np.sign(goal - alpha)
     return _between(alpha + offsets, alpha, goal)
+
+
+def coordinate_neighbours(alpha, goal, sample_range: float) -> np.ndarray:
+    """One robot per coordinate not yet at its goal: ``alpha`` with that coordinate alone advanced by ``r``
+    toward its goal (never past it). With ``alpha`` itself among the robots, :func:`fit_jacobian`'s least
+    squares is then each parameter's finite difference, ``(signal_i - signal_alpha) / offset_i``."""
+    alpha, goal = np.asarray(alpha, dtype=float), np.asarray(goal, dtype=float)
+    if sample_range <= 0:
+        raise ValueError(f"the sample range must be > 0, got {sample_range}")
+    moving = np.flatnonzero(alpha != goal)
+    robots = np.tile(alpha, (moving.size, 1))
+    robots[np.arange(moving.size), moving] += sample_range * np.sign(goal - alpha)[moving]
+    return _between(robots, alpha, goal)
 
 
 def fit_jacobian(offsets, signal) -> tuple[np.ndarray, float]:

@@ -58,7 +58,8 @@ def test_every_committed_run_folder_is_named_by_its_own_settings():
     for checkpoint in checkpoints:
         meta = read_tensors(checkpoint, kind="evolution-checkpoint")[1]
         settings = {**EvolveConfig.PREDATES, **meta["config"], "morph_versions": meta["state"].get("morph_versions"),
-                    "min_steps": meta["state"].get("min_steps")}
+                    "min_steps": meta["state"].get("min_steps"),
+                    "jacobian_designs": meta["state"].get("jacobian_designs")}
         assert bench_evolution.row_folder(settings) == checkpoint.parent  # a row holds the same settings
 
 
@@ -137,6 +138,21 @@ def test_a_mean_action_jacobian_names_the_folders_of_deps_under_the_sampled_gate
     row = {"method": "deps", "gate": "mean"}  # a row from before the setting took the gate's actions
     assert bench_evolution._jacobian_actions(row) == "mean"
     assert bench_evolution._jacobian_actions({"method": "linear", "gate": "mean"}) is None
+
+
+def test_a_coordinate_jacobian_names_the_folders_of_deps_and_the_table_says_from_which_round():
+    name = lambda method, design: bench_evolution.cell_name("sawyer", method, "on-failure" if method == "deps" else None,  # noqa: E731
+                                                            "default", 0, "l2", held=True, gate_robots="alpha",
+                                                            sample_range=0.03, collapse_patience=3, morph_version=2,
+                                                            exploration_scale=0.5, jacobian_actions="mean",
+                                                            min_step=0.00375, jacobian_design=design)
+    assert name("deps", "coordinate") == \
+        "sawyer-deps-on-failure-jac-mean-jac-coord-default-l2-on-alpha-held-r0.03-restore3-fade-std0.5-minstep0.00375-seed0"
+    assert name("deps", "random") == name("deps", "coordinate").replace("jac-coord-", "")
+    assert "jac-coord" not in name("linear", "coordinate")  # no Jacobian
+    row = {"method": "deps", "jacobian_designs": [["random", 0], ["coordinate", 175]]}
+    assert bench_evolution._jacobian_designs(row)[-1] == ["coordinate", 175]
+    assert bench_evolution._jacobian_designs({"method": "deps"}) == [["random", 0]]  # rows before the setting
 
 
 def test_steps_within_a_distance_are_those_spent_to_the_first_robot_that_close():

@@ -19,6 +19,23 @@ def test_neighbours_lie_ahead_within_the_range_and_never_pass_the_goal():
     assert np.all(down <= 0.5) and np.all(down >= 0.3 - 1e-12)
 
 
+def test_coordinate_neighbours_advance_one_parameter_each_and_give_finite_differences():
+    alpha = np.array([0.2, 1.0, 0.99, 0.5])
+    robots = deps.coordinate_neighbours(alpha, np.ones(4), 0.03)
+    np.testing.assert_allclose(robots, [[0.23, 1.0, 0.99, 0.5], [0.2, 1.0, 1.0, 0.5], [0.2, 1.0, 0.99, 0.53]])
+    # With alpha's own measurement the least squares is each parameter's finite difference, however the
+    # step was clipped, and zero for the parameter at its goal: the cliff of parameter 3 is held back.
+    signal = np.array([1.0, 1.0, 1.0, 0.0])  # on alpha, then one robot each
+    jacobian, intercept = deps.fit_jacobian(np.vstack([alpha, robots]) - alpha, signal)
+    np.testing.assert_allclose(jacobian, [0.0, 0.0, 0.0, -1 / 0.03], atol=1e-9)
+    assert intercept == pytest.approx(1.0)
+    heading = deps.direction(alpha, np.ones(4), jacobian)
+    assert heading[3] == 0.0 and heading[0] > 0 and heading[2] > 0
+    assert deps.coordinate_neighbours(np.ones(4), np.ones(4), 0.03).shape == (0, 4)  # at the goal: none
+    with pytest.raises(ValueError, match="> 0"):
+        deps.coordinate_neighbours(alpha, np.ones(4), 0.0)
+
+
 def test_least_squares_recovers_a_known_linear_function():
     rng = np.random.default_rng(1)
     true_j, true_c = rng.normal(size=40), 0.7

@@ -459,3 +459,35 @@ def test_the_step_control_takes_back_a_step_that_fails_and_trains_only_at_min_st
     assert result["min_steps"] == [[0.05, 0], [None, switched]]
     steps, _, _ = rounds(run_dir)
     assert len(steps) > switched and all(s == 0.2 for s in steps[switched:])
+
+
+def test_the_coordinate_jacobian_advances_each_parameter_alone_and_a_resume_may_switch_it(tmp_path, monkeypatch):
+    """--jacobian-design coordinate: the Jacobian's robots are alpha and one robot per parameter, that parameter
+    alone advanced by the draw range (the least squares then is each one's finite difference); a resumed run
+    may switch back to random draws, and the run says from which round."""
+    from herd_robosuite.learning import evolve as evolve_module
+
+    calls = []
+    sample = evolve_module.Evolution._sample
+
+    def recording(self, robots, seed, deterministic=False, curriculum=False):
+        calls.append((np.array(robots), deterministic))
+        return sample(self, robots, seed, deterministic=deterministic, curriculum=curriculum)
+
+    monkeypatch.setattr(evolve_module.Evolution, "_sample", recording)
+    run_dir = tmp_path / "run"
+    options = dict(jacobian_actions="mean")
+    result = evolve(_quick(run_dir, max_steps=1, jacobian_design="coordinate", **options))
+    with open(run_dir / PROGRESS, newline="") as handle:
+        first = next(csv.DictReader(handle))
+    assert first["kind"] == "probe+jacobian"  # the expert passes the hand; the Jacobian follows
+    (probe, _), (robots, deterministic) = calls[:2]
+    offsets = robots - probe[0]
+    assert deterministic and not np.any(offsets[0])  # the mean action, first on alpha itself
+    moved = np.flatnonzero(offsets[1:].any(axis=0))
+    assert len(robots) == probe.shape[1] + 1 and moved.size == probe.shape[1]  # every parameter, one each
+    assert np.all(np.count_nonzero(offsets[1:], axis=1) == 1)
+    assert np.allclose(offsets[1:].sum(axis=1), 0.03 * 0.995)  # the draw range, shrunk by the passed probe
+    assert result["jacobian_designs"] == [["coordinate", 0]]
+    result = evolve(_quick(run_dir, max_steps=2, resume=True, **options))
+    assert result["jacobian_designs"] == [["coordinate", 0], ["random", 1]]

@@ -73,3 +73,24 @@ def test_the_jacobian_is_fitted_on_episodes_at_alpha_and_ahead_of_it():
     mean = exploration_probe.fit_jacobian_at(policy, factory, passed, sample_range, n_episodes=2, seed=0, workers=1,
                                              on_alpha=1, deterministic=True)
     assert mean["success_on_alpha"] == 1.0
+
+
+def test_each_robot_advances_one_parameter_toward_its_goal_and_stops_there():
+    alpha = np.array([0.2, 1.0, 0.995, 0.5])
+    robots, moved = exploration_probe.advanced_alone(alpha, 0.01)
+    assert moved.tolist() == [0, 2, 3]  # a parameter at its goal has nowhere to go
+    assert np.allclose(robots, [[0.21, 1.0, 0.995, 0.5], [0.2, 1.0, 1.0, 0.5], [0.2, 1.0, 0.995, 0.51]])
+
+
+@committed_run
+def test_the_parameters_whose_advance_alone_fails_are_named_from_real_episodes():
+    from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
+
+    policy, alpha, target, scene, _ = exploration_probe.checkpoint_policy(RUN, kept=True)
+    names = [f"p{i}" for i in range(alpha.size)]
+    alpha = np.where(np.arange(alpha.size) < 2, alpha, 1.0)  # two parameters left to advance: 3 episodes a delta
+    factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in alpha))
+    found = exploration_probe.advance_alone(policy, factory, alpha, names, [0.05], workers=1)
+    assert found["mean_action_success_on_alpha"] in (0.0, 1.0)
+    assert found["parameters_advanced"] == {0.05: 2}
+    assert set(found["fails_when_advanced_alone"][0.05]) <= {"p0", "p1"}

@@ -16,7 +16,7 @@ def _evolve(args: argparse.Namespace) -> int:
     config = config_from_preset(
         args.preset, scene=args.scene, target=args.target, method=args.method, run_dir=run_dir, seed=args.seed,
         step=args.step, step_metric=args.step_metric, min_step=args.min_step, jacobian_samples=args.jacobian_samples,
-        jacobian=args.jacobian, direction_weight=args.direction_weight, sample_range=args.sample_range,
+        jacobian=args.jacobian, jacobian_design=args.jacobian_design, direction_weight=args.direction_weight, sample_range=args.sample_range,
         range_shrink=args.range_shrink, success_threshold=args.success_threshold, goal_success=args.goal_success,
         gate=args.gate, jacobian_actions=args.jacobian_actions, gate_robots=args.gate_robots, collapse_patience=args.collapse_patience,
         exploration_scale=args.exploration_scale, episodes=args.episodes, step_size=args.step_size, eval_episodes=args.eval_episodes,
@@ -48,7 +48,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
 def register(subparsers) -> None:
     from herd_robosuite.deps import STEP_METRICS
-    from herd_robosuite.learning.evolve import GATE_ROBOTS, GATES, JACOBIAN_MODES, METHODS, PRESETS
+    from herd_robosuite.learning.evolve import GATE_ROBOTS, GATES, JACOBIAN_DESIGNS, JACOBIAN_MODES, METHODS, PRESETS
     from herd_robosuite.models.space import TARGETS
 
     ev = subparsers.add_parser(
@@ -74,6 +74,11 @@ def register(subparsers) -> None:
     ev.add_argument("--jacobian-samples", type=int, help="robots per Jacobian estimate n (Table 3: 72)")
     ev.add_argument("--jacobian", choices=JACOBIAN_MODES,
                     help="every-round (default) or on-failure: only in rounds whose probe of the new robot failed")
+    ev.add_argument("--jacobian-design", choices=JACOBIAN_DESIGNS,
+                    help="the Jacobian's robots: random (n drawn ahead within the sample range, default) or "
+                         "coordinate (one per parameter, it alone advanced: a finite difference each, D + 1 "
+                         "episodes, that names the parameter whose advance loses the grasp); a resumed run "
+                         "may switch it")
     ev.add_argument("--direction-weight", type=float, help="weight lambda of the straight line (Table 3: 1.0)")
     ev.add_argument("--sample-range", type=float, help="how far ahead robots are drawn at the start, per parameter "
                     "(default 0.03, one linf step; the runs before the default changed used 0.1)")

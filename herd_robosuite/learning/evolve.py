@@ -28,7 +28,16 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    success, so a return measures the same thing with more noise.
    With ``jacobian="on-failure"`` (cheaper, its own rows in the results) it is
    only estimated in rounds whose probe failed; other rounds keep the last
-   direction. ``jacobian_actions`` says whether its episodes sample actions, as
+   direction. ``jacobian_design="coordinate"`` (an option; a resumed run may switch
+   it, ``state.jacobian_designs`` records from which round) replaces the draws by one
+   robot per parameter, that parameter alone advanced by the draw range: with the
+   episodes on alpha, the least squares is then each parameter's finite difference,
+   D + 1 mean-action episodes in place of 72. Why: on the Sawyer's fade (alpha mean
+   0.755) the kept policy's mean action failed when ``mf_shape`` or ``lf_shape``
+   alone advanced by 0.003 and ``rf_shape`` by 0.01, where all but one other
+   parameter held at 0.003 and 34 of 40 at 0.01
+   (``benchmarks/exploration_probe.py --advance``), while 72 random draws within r
+   saw 1-3 successes and fitted noise. ``jacobian_actions`` says whether its episodes sample actions, as
    the gate does by default, or take the policy's mean (below).
 3. **Direction**: ``J/|J| + lam * (goal - alpha)/|goal - alpha|`` (lam = 1), every
    coordinate toward its goal value only (:func:`herd_robosuite.deps.direction`).
@@ -159,6 +168,7 @@ from herd_robosuite.models.morph import MORPH_VERSION
 METHODS = ("deps", "linear", "finetune", "scratch")
 STARTS_AT_GOAL = ("finetune", "scratch")  # the baselines: no path, only step 5 on the target robot
 JACOBIAN_MODES = ("every-round", "on-failure")
+JACOBIAN_DESIGNS = ("random", "coordinate")
 GATES = ("sampled", "mean")
 GATE_ROBOTS = ("alpha", "neighbourhood")
 PHASES = ("path", "goal", "done", "capped")
@@ -187,6 +197,9 @@ class EvolveConfig:
         ``step_metric``; None: every step is ``step`` (Table 3).
     :param jacobian_samples: n, robots per Jacobian (Table 3: 72).
     :param jacobian: ``"every-round"`` or ``"on-failure"`` (only after a failed probe).
+    :param jacobian_design: the Jacobian's robots: ``"random"`` (``jacobian_samples`` drawn within the
+        draw range, Table 3) or ``"coordinate"`` (one per parameter not at its goal, it alone advanced by the
+        draw range; ``jacobian_samples`` unused; module docstring, step 2). A resume may switch it.
     :param direction_weight: lam, the weight of the straight line (Table 3: 1.0).
     :param sample_range: r at the start: how far ahead (per coordinate) robots are drawn. HERD
         gives no value; 0.03 (xi, one ``linf`` step) is the default. At 0.1, the value of every run
@@ -236,6 +249,7 @@ class EvolveConfig:
     min_step: float | None = None
     jacobian_samples: int = 72
     jacobian: str = "every-round"
+    jacobian_design: str = "random"
     direction_weight: float = 1.0
     sample_range: float = 0.03
     range_shrink: float = 0.995
@@ -267,6 +281,8 @@ class EvolveConfig:
             (self.method in METHODS, f"method must be one of {METHODS}, got {self.method!r}"),
             (self.step_metric in deps.STEP_METRICS, f"step_metric must be one of {deps.STEP_METRICS}, got {self.step_metric!r}"),
             (self.jacobian in JACOBIAN_MODES, f"jacobian must be one of {JACOBIAN_MODES}, got {self.jacobian!r}"),
+            (self.jacobian_design in JACOBIAN_DESIGNS,
+             f"jacobian_design must be one of {JACOBIAN_DESIGNS}, got {self.jacobian_design!r}"),
             (self.gate in GATES, f"gate must be one of {GATES}, got {self.gate!r}"),
             (self.jacobian_actions in GATES + (None,),
              f"jacobian_actions must be one of {GATES}, got {self.jacobian_actions!r}"),
@@ -303,7 +319,8 @@ class EvolveConfig:
                  "hold_new_inputs", "exploration_scale")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
     # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.
-    # Nor is ``min_step``: a resume may switch the step control, and the state records from which round.)
+    # Nor are ``min_step`` and ``jacobian_design``: a resume may switch them, and the state records from
+    # which round.)
     PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood", "collapse_patience": 0}
     # Settings of step 1 only, which the methods that start at the goal never run.
     PATH_ONLY = ("gate_robots", "sample_range")
@@ -352,6 +369,7 @@ class EvolveState:
     probing: bool = True      # the next batch is the first of its round (the new robot's probe)
     round_failed: bool = False
     min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
+    jacobian_designs: list | None = None  # [design, first round] each (``EvolveConfig.jacobian_design``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
     barren: int = 0           # batches in a row with no success on alpha nor ahead of it
@@ -441,7 +459,8 @@ class Evolution:
         start_at_goal = cfg.method in STARTS_AT_GOAL
         self.state = EvolveState(phase="goal" if start_at_goal else "path",
                                  alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
-                                 sample_range=cfg.sample_range, min_steps=[[cfg.min_step, 0]])
+                                 sample_range=cfg.sample_range, min_steps=[[cfg.min_step, 0]],
+                                 jacobian_designs=[[cfg.jacobian_design, 0]])
         self._idle_for = None
         self._kept = None  # the round's best-measured learner (``learner_state``), for ``collapse_patience``
 
@@ -486,10 +505,10 @@ class Evolution:
                                  f"evolving robots, this code builds version {MORPH_VERSION} (models/morph.py "
                                  "MORPH_VERSION); pass --accept-morph-change to continue it on today's robots")
             self.state.morph_versions.append([MORPH_VERSION, self.state.round])
-        if self.state.min_steps is None:  # a checkpoint that predates the step control: fixed steps
-            self.state.min_steps = [[None, 0]]
-        if self.state.min_steps[-1][0] != self.config.min_step:
-            self.state.min_steps.append([self.config.min_step, self.state.round])
+        # A checkpoint that predates a switchable setting ran with fixed steps and random draws.
+        self.state.min_steps = switched(self.state.min_steps, self.config.min_step, self.state.round, None)
+        self.state.jacobian_designs = switched(self.state.jacobian_designs, self.config.jacobian_design,
+                                               self.state.round, "random")
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
@@ -545,6 +564,12 @@ class Evolution:
     def _neighbours(self, count: int, seed: int, stream: int) -> np.ndarray:
         rng = np.random.default_rng([self.config.seed, seed % (2**63), stream])
         return deps.neighbours(self.state.alpha, self.goal, self._drawn_within(), count, rng)
+
+    def _jacobian_robots(self, count: int, seed: int) -> np.ndarray:
+        """The Jacobian's robots besides those on alpha: ``count`` drawn ahead, or one per parameter (step 2)."""
+        if self.config.jacobian_design == "coordinate":
+            return deps.coordinate_neighbours(self.state.alpha, self.goal, self._drawn_within())
+        return self._neighbours(count, seed, stream=2)
 
     def _drawn_within(self) -> float:
         """How far ahead, per parameter, robots are drawn: r, and under the step control never beyond the
@@ -605,7 +630,7 @@ class Evolution:
                 on_alpha, reused = robots, list(episodes)
             else:
                 on_alpha, reused = np.tile(alpha, (1 if cfg.jacobian_actions == "mean" else cfg.episodes, 1)), []
-            extra = self._neighbours(cfg.jacobian_samples - len(on_alpha), seed, stream=2)
+            extra = self._jacobian_robots(cfg.jacobian_samples - len(on_alpha), seed)
             fresh = extra if reused else np.vstack([on_alpha, extra])
             more = self._sample(fresh, seed + 1, deterministic=cfg.jacobian_actions == "mean") if len(fresh) else []
             offsets = np.vstack([on_alpha, extra]) - alpha
@@ -779,6 +804,7 @@ class Evolution:
         out = {
             "method": cfg.method, "target": cfg.target, "scene": self.scene, "seed": cfg.seed, "preset": cfg.preset,
             "step_metric": cfg.step_metric, "min_steps": st.min_steps, "jacobian": cfg.jacobian if cfg.method == "deps" else None,
+            "jacobian_designs": st.jacobian_designs if cfg.method == "deps" else None,
             "jacobian_actions": cfg.jacobian_actions if cfg.method == "deps" else None, "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
@@ -800,6 +826,15 @@ class Evolution:
             out["success_stock"] = stock["success"]
         write_json(self.run_dir / SUMMARY, out)
         return out
+
+
+def switched(history: list | None, value, round_: int, before) -> list:
+    """A setting a resume may switch: its history ``[[value, first round], ...]`` with ``value`` from
+    ``round_`` on (``before``: what a checkpoint that predates the setting ran with)."""
+    history = [list(entry) for entry in (history or [[before, 0]])]
+    if history[-1][0] != value:
+        history.append([value, round_])
+    return history
 
 
 def next_step(size: float, probe_failed: bool, step: float, min_step: float) -> float:
