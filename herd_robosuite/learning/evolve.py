@@ -37,7 +37,10 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    alone advanced by 0.003 and ``rf_shape`` by 0.01, where all but one other
    parameter held at 0.003 and 34 of 40 at 0.01
    (``benchmarks/exploration_probe.py --advance``), while 72 random draws within r
-   saw 1-3 successes and fitted noise. ``jacobian_actions`` says whether its episodes sample actions, as
+   saw 1-3 successes and fitted noise. What it did there, under the step control:
+   36-39 of 41 episodes succeeded in each of 15 Jacobians, the path held those three
+   back, and the distance to the goal fell by 0.061 in 172,963 steps, where random
+   draws had moved it 0.004 in 175,883 (README, Evolution). ``jacobian_actions`` says whether its episodes sample actions, as
    the gate does by default, or take the policy's mean (below).
 3. **Direction**: ``J/|J| + lam * (goal - alpha)/|goal - alpha|`` (lam = 1), every
    coordinate toward its goal value only (:func:`herd_robosuite.deps.direction`).
