@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import json
 import os
 import shlex
@@ -30,7 +31,7 @@ HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results"
 RUNS = RESULTS / "evolution_runs"
 ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions", "jacobian_designs", "step_metric", "min_steps", "gate", "gate_robots", "sample_range",
-            "hold_new_inputs", "collapse_patience", "exploration_scale", "max_steps", "status", "steps",
+            "hold_new_inputs", "collapse_patience", "exploration_scale", "exploration_scales", "max_steps", "status", "steps",
             "wall_s", "rounds", "npg_updates", "restores", "success_target", "success_stock", "overhead_fraction",
             "switch_fraction", "morph_versions", "command")
 
@@ -127,6 +128,14 @@ def continue_capped(run_dir: Path, uncapped_name: str, max_steps: int, before: l
     if source is not None:
         raise SystemExit(f"bench_evolution: error: {source} is not a capped run (or the restore would have acted "
                          "in it): nothing to continue")
+
+
+def named_exploration_scale(folder: str) -> float:
+    """The exploration scale a run folder's name gives (``std0.5``; none: 1, the expert's own)."""
+    import re
+
+    match = re.search(r"-std([0-9.]+)-", folder)
+    return float(match.group(1)) if match else 1.0
 
 
 def would_have_restored(run_dir: Path, patience: int) -> bool:
@@ -235,6 +244,11 @@ def _jacobian_designs(row: dict) -> list:
     return row.get("jacobian_designs") or [["random", 0]]
 
 
+def _exploration_scales(row: dict) -> list:
+    """A row's exploration scales, [scale, first round] each (rows before a resume could change it: its one)."""
+    return row.get("exploration_scales") or [[_exploration_scale(row), 0]]
+
+
 def _min_steps(row: dict) -> list:
     """A row's step controls, [min_step (None: fixed steps), first round] each (rows before the control: fixed)."""
     return row.get("min_steps") or [[None, 0]]
@@ -252,6 +266,12 @@ def _step_cell(row: dict) -> str:
         return "n/a"
     return ", ".join(("fixed" if m is None else f"min {m:g}") + (f" from round {r}" if r else "")
                      for m, r in _min_steps(row))
+
+
+def _std_cell(row: dict) -> str:
+    if row["method"] == "scratch":
+        return "n/a"
+    return ", ".join(f"{s:g}" + (f" from round {r}" if r else "") for s, r in _exploration_scales(row))
 
 
 def _robots_cell(row: dict) -> str:
@@ -330,7 +350,7 @@ def write_tables(rows: list[dict]) -> None:
                      f"{_step_cell(r)} | "
                      f"{r.get('gate') or 'sampled'} | {_gate_robots(r)} | {_range_cell(r)} | {_new_inputs(r)} | "
                      f"{_restore_cell(r)} | {_robots_cell(r)} | "
-                     f"{'n/a' if r['method'] == 'scratch' else f'{_exploration_scale(r):g}'} | "
+                     f"{_std_cell(r)} | "
                      f"{r['seed']} | {r['max_steps']:,}"
                      f"{' (continued)' if r.get('continues') else ''} | {r['status']} | {r['steps']:,} | "
                      f"{r['wall_s'] / 60:.1f} | {r['rounds']} | {_alpha_cell(row_folder(r))} | {_path_success_cell(row_folder(r))} | "
@@ -404,14 +424,17 @@ def steps_within(path: list[dict], distance: float) -> int | None:
     return None
 
 
-def linear_twin_key(config: dict, morph_versions: list, min_step: float | None = None) -> str:
+def linear_twin_key(config: dict, morph_versions: list, min_step: float | None = None,
+                    exploration_scale: float | None = None) -> str:
     """What a deps run and its straight-line twin share: every path setting but the path search's,
-    the restore's patience, the robots' versions along the way and the step control they started with."""
+    the restore's patience, the robots' versions along the way, and the step control and exploration
+    scale they started with (None: the config's)."""
     from herd_robosuite.learning.evolve import EvolveConfig
 
     shared = {k: config.get(k) for k in EvolveConfig.PATH_KEYS if k not in DEPS_ONLY}
     shared["collapse_patience"] = config.get("collapse_patience", 0)
     shared["min_step"] = min_step
+    shared["exploration_scale"] = config.get("exploration_scale", 1.0) if exploration_scale is None else exploration_scale
     return json.dumps([shared, morph_versions], sort_keys=True)
 
 
@@ -419,8 +442,8 @@ def against_linear() -> list[dict]:
     """Each deps run beside the linear run of the same settings: the steps each had spent to pass a robot
     within the distance to alpha = 1 that both have reached (the nearer a run came, the later its
     steps; the issue's goal is deps <= 0.7x linear to success at the goal). Continued folders
-    stand for the runs they continue. A run whose step control changed on a resume counts its rounds
-    before the change only, under the control it started with."""
+    stand for the runs they continue. A run whose step control, Jacobian design or exploration scale
+    changed on a resume counts its rounds before the first change only, under the settings it started with."""
     import numpy as np
 
     from herd_robosuite.learning.serialization import read_tensors
@@ -430,9 +453,12 @@ def against_linear() -> list[dict]:
         meta = read_tensors(folder / "evolution.safetensors", kind="evolution-checkpoint")[1]
         config, state = meta["config"], meta["state"]
         controls = state.get("min_steps") or [[None, 0]]
-        path = [r for r in state["path"] if len(controls) == 1 or r["round"] < controls[1][1]]
+        scales = state.get("exploration_scales") or [[config.get("exploration_scale", 1.0), 0]]
+        switches = [history[1][1] for history in (controls, scales, state.get("jacobian_designs") or [])
+                    if len(history) > 1]
+        path = [r for r in state["path"] if not switches or r["round"] < min(switches)]
         if config["method"] in runs and len(path) > 1:
-            key = linear_twin_key(config, state.get("morph_versions", [[1, 0]]), controls[0][0])
+            key = linear_twin_key(config, state.get("morph_versions", [[1, 0]]), controls[0][0], scales[0][0])
             runs[config["method"]].append((folder.name, key, path))
 
     def reached(path: list[dict]) -> float:
@@ -575,11 +601,11 @@ def main() -> int:
                                         jacobian_design=args.jacobian_design,
                                         accept_morph_change=args.accept_morph_change,
                                         workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step, design=config.jacobian_design: cell_name(  # noqa: E731
+            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step, design=config.jacobian_design, scale=config.exploration_scale: cell_name(  # noqa: E731
                 target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
                 config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
                 sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
-                exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions,
+                exploration_scale=scale, jacobian_actions=config.jacobian_actions,
                 min_step=min_step, jacobian_design=design)
             run_dir = RUNS / name_of(args.max_steps)
             restores = config.collapse_patience and method not in STARTS_AT_GOAL
@@ -589,12 +615,14 @@ def main() -> int:
                 before.append((name_of(DEFAULT_CAP, version=version), None))
                 if restores:
                     before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
-            if args.continues:  # the same cell with fixed steps or random draws, continued only when named
-                for min_step in dict.fromkeys([config.min_step, None]):
-                    for design in dict.fromkeys([config.jacobian_design, "random"]):
-                        if (min_step, design) != (config.min_step, config.jacobian_design):
-                            before += [(name_of(DEFAULT_CAP, version=version, min_step=min_step, design=design), None)
-                                       for version in versions]
+            if args.continues:  # the cell with fixed steps, random draws or the named run's std, only when named
+                scales = [config.exploration_scale, named_exploration_scale(args.continues)]
+                for min_step, design, scale in itertools.product(dict.fromkeys([config.min_step, None]),
+                                                                 dict.fromkeys([config.jacobian_design, "random"]),
+                                                                 dict.fromkeys(scales)):
+                    if (min_step, design, scale) != (config.min_step, config.jacobian_design, config.exploration_scale):
+                        before += [(name_of(DEFAULT_CAP, version=version, min_step=min_step, design=design,
+                                            scale=scale), None) for version in versions]
             before = before[1:]  # the first is the cell itself
             continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
@@ -618,7 +646,7 @@ def main() -> int:
                           if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
                        + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else "")
                        + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else "")
-                       + switches + (" --resume" if switches and continues and not args.accept_morph_change else ""))
+                       + switches + (" --resume" if continues and not args.accept_morph_change else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
             row.update(max_steps=args.max_steps, continues=continues, command=command,
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
@@ -631,7 +659,8 @@ def main() -> int:
                               and _exploration_scale(r) == _exploration_scale(row)
                               and _jacobian_actions(r) == _jacobian_actions(row)
                               and _min_steps(r) == _min_steps(row)
-                              and _jacobian_designs(r) == _jacobian_designs(row))
+                              and _jacobian_designs(r) == _jacobian_designs(row)
+                              and _exploration_scales(r) == _exploration_scales(row))
             existing = [r for r in existing if not same(r)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)

@@ -155,6 +155,15 @@ def test_a_coordinate_jacobian_names_the_folders_of_deps_and_the_table_says_from
     assert bench_evolution._jacobian_designs({"method": "deps"}) == [["random", 0]]  # rows before the setting
 
 
+def test_a_continuation_under_another_exploration_scale_finds_the_named_runs_and_says_when_it_changed():
+    assert bench_evolution.named_exploration_scale("sawyer-deps-on-failure-default-l2-fade-std0.5-cap1200k-seed0") == 0.5
+    assert bench_evolution.named_exploration_scale("sawyer-linear-default-l2-on-alpha-held-seed0") == 1.0
+    row = {"method": "deps", "exploration_scale": 0.25, "exploration_scales": [[0.5, 0], [0.25, 192]]}
+    assert bench_evolution._std_cell(row) == "0.5, 0.25 from round 192"
+    assert bench_evolution._std_cell({"method": "linear", "exploration_scale": 0.5}) == "0.5"  # rows before
+    assert bench_evolution._std_cell({"method": "scratch"}) == "n/a"
+
+
 def test_steps_within_a_distance_are_those_spent_to_the_first_robot_that_close():
     path = [{"alpha": [0.0, 0.0], "steps": 10}, {"alpha": [0.5, 0.5], "steps": 30}, {"alpha": [0.8, 0.8], "steps": 70}]
     assert bench_evolution.steps_within(path, 0.5 ** 0.5) == 30  # |(0.5, 0.5)| to the goal, exactly

@@ -232,9 +232,10 @@ def test_the_jacobians_episodes_take_the_actions_asked_for(reference, tmp_path):
     assert float(sampled_jacobian["jacobian_success"]) == 0.0
 
 
-def test_exploration_scale_narrows_the_carried_policys_noise_once_at_the_start(tmp_path):
+def test_exploration_scale_narrows_the_carried_policys_noise_at_the_start_and_on_a_resume(tmp_path):
     """The noise that ruins every sampled grasp (the mean gate's test), narrowed by --exploration-scale: the
-    sampled gate passes the probe on the policy itself, and the run keeps the narrowed std."""
+    sampled gate passes the probe on the policy itself, and the run keeps the narrowed std. A resume with
+    another scale multiplies the std by the new scale over the last, and says from which round."""
     import torch
 
     from herd_robosuite.expert import shipped_expert
@@ -251,8 +252,24 @@ def test_exploration_scale_narrows_the_carried_policys_noise_once_at_the_start(t
     assert result["rounds"] == 1 and result["npg_updates"] == 0 and float(rows[0]["success_rate"]) >= 0.667
     carried = load_policy(run_dir / "policy.safetensors")
     np.testing.assert_allclose(carried.log_std.detach().numpy(), 0.5 + np.log(0.06))
-    with pytest.raises(ValueError, match="exploration_scale"):
-        evolve(_quick(run_dir, max_steps=2, resume=True, initial_policy=str(tmp_path / "noisy.safetensors")))
+    assert result["exploration_scales"] == [[0.06, 0]]
+    from herd_robosuite.learning.evolve import Evolution
+
+    resumed = Evolution(_quick(run_dir, max_steps=2, resume=True, exploration_scale=0.03,
+                               initial_policy=str(tmp_path / "noisy.safetensors")))
+    resumed._build()
+    try:
+        resumed.load_checkpoint()
+        np.testing.assert_allclose(resumed.policy.log_std.detach().numpy(), 0.5 + np.log(0.03), rtol=1e-6)
+        assert resumed.state.exploration_scales == [[0.06, 0], [0.03, 1]]
+        resumed._keep(0.5)  # the kept policy narrows with it: a restore does not bring the old noise back
+        resumed._rescale_exploration(0.5)
+        kept_log_std = resumed._kept[0]["policy.log_std"].numpy()
+        np.testing.assert_allclose(kept_log_std, resumed.policy.log_std.detach().numpy())
+        np.testing.assert_allclose(kept_log_std, 0.5 + np.log(0.015), rtol=1e-6)
+    finally:
+        resumed.sampler.close()
+        resumed.layout_env.close()
 
 
 def test_a_capped_run_resumed_under_a_larger_cap_goes_on_from_where_it_stopped(reference, tmp_path):

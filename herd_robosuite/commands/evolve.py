@@ -105,7 +105,8 @@ def register(subparsers) -> None:
     ev.add_argument("--exploration-scale", type=float,
                     help="factor on the carried policy's exploration std at the start (default 1: the expert's; "
                          "its noise, set to learn the grasp from nothing, breaks grasps the policy holds on the "
-                         "robots where the hand's contacts thin)")
+                         "robots where the hand's contacts thin); a resumed run may change it, and the std is "
+                         "then multiplied by the new factor over the last")
     ev.add_argument("--episodes", type=int, help="episodes per NPG batch (Table 3: 12)")
     ev.add_argument("--step-size", type=float, help="NPG normalised step (paper 1e-4, default 0.1)")
     ev.add_argument("--eval-episodes", type=int, help="deterministic episodes of the evaluation on the target robot")

@@ -118,7 +118,12 @@ a quarter, and its mean action succeeded (``benchmarks/exploration_probe.py``);
 a policy at 0.4 passes 8 of 12 about once in 17 measurements, so rounds passed
 on luck and the policy's success along the path fell to what luck carried. The
 factor shifts the carried policy's log-std once, at the start; NPG trains it
-from there.
+from there. A resumed run may change it: the policy's log-std (and the kept
+policy's) shifts by the log of the new factor over the last, and
+``state.exploration_scales`` records from which round. On the Sawyer's fade (alpha
+mean 0.765, after the coordinate Jacobian's 17 rounds) the kept policy at std
+0.125 (the expert's halved) succeeded in 10 of 24 sampled episodes, at half of it
+in 19 and at a quarter in 23, its mean action on every one.
 
 **Inputs the hand never moved** (``hold_new_inputs``, on by default): the arm's
 and the synchronised joints' readings are constant on the hand, so the carried
@@ -224,7 +229,7 @@ class EvolveConfig:
         (module docstring; 0: never).
     :param exploration_scale: factor on a carried policy's exploration std when the run starts
         (1: the expert's own; every method but ``scratch``, whose fresh policy has its own; module
-        docstring).
+        docstring). A resume may change it: the std is then multiplied by the new factor over the last.
     :param episodes: episodes per NPG batch (Table 3: 12).
     :param horizon: steps per episode (Table 3: 200).
     :param step_size: NPG's normalised step (Table 3: 1e-4; the experts trained with 0.1).
@@ -319,11 +324,11 @@ class EvolveConfig:
     PATH_KEYS = ("scene", "target", "method", "seed", "step", "step_metric", "jacobian_samples", "jacobian",
                  "direction_weight", "sample_range", "range_shrink", "success_threshold", "goal_success",
                  "gate", "jacobian_actions", "gate_robots", "episodes", "horizon", "step_size", "gamma", "gae_lambda", "eval_episodes", "initial_policy",
-                 "hold_new_inputs", "exploration_scale")
+                 "hold_new_inputs")
     # What a checkpoint that predates a setting ran with, where that is not the setting's default.
     # (``collapse_patience`` is not a path key: it changes nothing until it acts, so a resume may set it.
-    # Nor are ``min_step`` and ``jacobian_design``: a resume may switch them, and the state records from
-    # which round.)
+    # Nor are ``min_step``, ``jacobian_design`` and ``exploration_scale``: a resume may switch them, and the
+    # state records from which round.)
     PREDATES = {"hold_new_inputs": False, "gate_robots": "neighbourhood", "collapse_patience": 0}
     # Settings of step 1 only, which the methods that start at the goal never run.
     PATH_ONLY = ("gate_robots", "sample_range")
@@ -373,6 +378,7 @@ class EvolveState:
     round_failed: bool = False
     min_steps: list | None = None  # [min_step (None: fixed steps), first round] each (``EvolveConfig.min_step``)
     jacobian_designs: list | None = None  # [design, first round] each (``EvolveConfig.jacobian_design``)
+    exploration_scales: list | None = None  # [scale, first round] each (``EvolveConfig.exploration_scale``)
     jacobian: list | None = None  # the last estimate (``deps``); the direction is recomputed from it each round
     best_success: float | None = None  # the round's best measurement on alpha, whose policy is kept (None: none yet)
     barren: int = 0           # batches in a row with no success on alpha nor ahead of it
@@ -463,7 +469,8 @@ class Evolution:
         self.state = EvolveState(phase="goal" if start_at_goal else "path",
                                  alpha=list(self.goal if start_at_goal else np.zeros(self.space.dim)),
                                  sample_range=cfg.sample_range, min_steps=[[cfg.min_step, 0]],
-                                 jacobian_designs=[[cfg.jacobian_design, 0]])
+                                 jacobian_designs=[[cfg.jacobian_design, 0]],
+                                 exploration_scales=[[cfg.exploration_scale, 0]])
         self._idle_for = None
         self._kept = None  # the round's best-measured learner (``learner_state``), for ``collapse_patience``
 
@@ -508,14 +515,19 @@ class Evolution:
                                  f"evolving robots, this code builds version {MORPH_VERSION} (models/morph.py "
                                  "MORPH_VERSION); pass --accept-morph-change to continue it on today's robots")
             self.state.morph_versions.append([MORPH_VERSION, self.state.round])
-        # A checkpoint that predates a switchable setting ran with fixed steps and random draws.
-        self.state.min_steps = switched(self.state.min_steps, self.config.min_step, self.state.round, None)
-        self.state.jacobian_designs = switched(self.state.jacobian_designs, self.config.jacobian_design,
-                                               self.state.round, "random")
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
             self.state.best_success = None  # nothing kept (an older checkpoint): keep the next measured
+        # A checkpoint that predates a switchable setting ran with fixed steps and random draws.
+        self.state.min_steps = switched(self.state.min_steps, self.config.min_step, self.state.round, None)
+        self.state.jacobian_designs = switched(self.state.jacobian_designs, self.config.jacobian_design,
+                                               self.state.round, "random")
+        # The scale was a path setting before a resume could change it: a checkpoint's config says its own.
+        scales = self.state.exploration_scales or [[meta["config"].get("exploration_scale", 1.0), 0]]
+        if scales[-1][0] != self.config.exploration_scale:
+            self._rescale_exploration(self.config.exploration_scale / scales[-1][0])
+        self.state.exploration_scales = switched(scales, self.config.exploration_scale, self.state.round, None)
         if self.curriculum is not None:
             self.curriculum.load_state_dict(meta["curriculum"])
         st = self.state
@@ -527,6 +539,18 @@ class Evolution:
             st.success_target = None
 
     # ------------------------------------------------------------- batches
+    def _rescale_exploration(self, factor: float) -> None:
+        """Multiply the policy's exploration std by ``factor``, and the kept policy's, which a restore
+        or a step taken back would otherwise bring back at the old width."""
+        with torch.no_grad():
+            self.policy.log_std.add_(float(np.log(factor)))
+            self.policy.clamp_log_std_()
+        if self._kept is not None:
+            tensors = dict(self._kept[0])
+            tensors["policy.log_std"] = (tensors["policy.log_std"] + float(np.log(factor))).clamp(
+                min=self.policy.min_log_std)
+            self._kept = (tensors, self._kept[1])
+
     def _hold_idle(self, alpha_far: np.ndarray) -> None:
         """Hold the weights of what idles on every robot of the batch (the one farthest ahead decides)."""
         idle = self.space.idle(alpha_far)
@@ -811,7 +835,8 @@ class Evolution:
             "jacobian_actions": cfg.jacobian_actions if cfg.method == "deps" else None, "gate": cfg.gate, "gate_robots": cfg.gate_robots, "sample_range": cfg.sample_range,
             "hold_new_inputs": cfg.hold_new_inputs, "status": st.phase, "steps": st.steps, "wall_s": round(st.wall_s, 1), "rounds": st.round,
             "npg_updates": st.updates, "restores": st.restores, "collapse_patience": cfg.collapse_patience,
-            "exploration_scale": cfg.exploration_scale, "morph_versions": st.morph_versions,
+            "exploration_scale": cfg.exploration_scale, "exploration_scales": st.exploration_scales,
+            "morph_versions": st.morph_versions,
             "success_target": st.success_target,
             "alpha_final": [round(a, 6) for a in st.alpha], "run_dir": str(self.run_dir),
             "policy": str(self.run_dir / POLICY),
