@@ -94,23 +94,31 @@ def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str]
             "jacobian_norm": round(float(np.linalg.norm(jacobian)), 3)}
 
 
+def episode_success(policy, factory, robots: np.ndarray, seed: int, workers: int, deterministic: bool) -> np.ndarray:
+    """One episode per row of ``robots`` from the demonstration's initial state, as the evolution's measurements
+    run; 1.0 where it succeeded."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.learning.sampler import Sampler
+
+    with Sampler(factory, n_workers=workers) as sampler:
+        episodes = sampler.sample(policy, n_episodes=len(robots), seed=seed, horizon=EvolveConfig.horizon,
+                                  deterministic=deterministic, episode_start=lambda index: (0, 0),
+                                  episode_alpha=lambda index: robots[index])
+    return np.array([float(ep.success) for ep in episodes])
+
+
 def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_episodes: int, seed: int,
                     workers: int, on_alpha: int = 12, deterministic: bool = False) -> dict:
     """Success on ``on_alpha`` episodes at ``alpha`` and ``n_episodes - on_alpha`` on robots drawn ahead of it
     within ``sample_range`` (``deps.neighbours``), and its least-squares Jacobian; sampled actions, or with
     ``deterministic`` the policy's mean (``herd evolve --gate mean``: success then varies with the robot alone)."""
     from herd_robosuite import deps
-    from herd_robosuite.learning.evolve import EvolveConfig
-    from herd_robosuite.learning.sampler import Sampler
 
     on_alpha = min(on_alpha, n_episodes)
     rng = np.random.default_rng([seed, 2])
     robots = np.vstack([np.tile(alpha, (on_alpha, 1)),
                         deps.neighbours(alpha, np.ones_like(alpha), sample_range, n_episodes - on_alpha, rng)])
-    with Sampler(factory, n_workers=workers) as sampler:
-        episodes = sampler.sample(policy, n_episodes=n_episodes, seed=seed, horizon=EvolveConfig.horizon,
-                                  deterministic=deterministic, episode_start=lambda index: (0, 0), episode_alpha=lambda index: robots[index])
-    success = np.array([float(ep.success) for ep in episodes])
+    success = episode_success(policy, factory, robots, seed, workers, deterministic)
     jacobian, _ = deps.fit_jacobian(robots - alpha, success)
     return {"jacobian": jacobian, "success_on_alpha": float(success[:on_alpha].mean()),
             "success_ahead": float(success[on_alpha:].mean()) if n_episodes > on_alpha else None}
@@ -119,25 +127,18 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
 def advanced_alone(alpha: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
     """The robots ``alpha`` with one parameter advanced by ``delta`` toward its goal (1), one row per
     parameter not yet at its goal, and the index of the parameter each row advances."""
-    moved = np.flatnonzero(alpha < 1.0)
-    robots = np.tile(alpha, (len(moved), 1))
-    robots[np.arange(len(moved)), moved] = np.minimum(alpha[moved] + delta, 1.0)
-    return robots, moved
+    from herd_robosuite import deps
+
+    goal = np.ones_like(alpha)
+    return deps.coordinate_neighbours(alpha, goal, delta), np.flatnonzero(alpha != goal)
 
 
 def advance_alone(policy, factory, alpha: np.ndarray, names: list[str], deltas: list[float], workers: int) -> dict:
     """The mean action's success on ``alpha`` and, for each delta, the parameters whose advance alone by it
     makes the mean action fail (:func:`advanced_alone`; the episodes are deterministic: one a robot)."""
-    from herd_robosuite.learning.evolve import EvolveConfig
-    from herd_robosuite.learning.sampler import Sampler
-
     rows = [advanced_alone(alpha, delta) for delta in deltas]
     robots = np.vstack([alpha[None]] + [r for r, _ in rows])
-    with Sampler(factory, n_workers=workers) as sampler:
-        episodes = sampler.sample(policy, n_episodes=len(robots), seed=0, horizon=EvolveConfig.horizon,
-                                  deterministic=True, episode_start=lambda index: (0, 0),
-                                  episode_alpha=lambda index: robots[index])
-    success = np.array([bool(ep.success) for ep in episodes])
+    success = episode_success(policy, factory, robots, seed=0, workers=workers, deterministic=True).astype(bool)
     breaks, offset = {}, 1
     for delta, (_, moved) in zip(deltas, rows):
         breaks[delta] = [names[i] for i, ok in zip(moved, success[offset:offset + len(moved)]) if not ok]

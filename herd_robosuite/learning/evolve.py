@@ -444,9 +444,7 @@ class Evolution:
             raise ValueError(f"{path} maps {policy.obs_dim} observations to {policy.act_dim} actions; the "
                              f"{cfg.target} robot has {description.obs_dim} and {description.act_dim}")
         if cfg.exploration_scale != 1.0:
-            with torch.no_grad():
-                policy.log_std.add_(float(np.log(cfg.exploration_scale)))
-                policy.clamp_log_std_()
+            _scale_exploration(policy, cfg.exploration_scale)
         return policy
 
     def _build(self) -> None:
@@ -542,9 +540,7 @@ class Evolution:
     def _rescale_exploration(self, factor: float) -> None:
         """Multiply the policy's exploration std by ``factor``, and the kept policy's, which a restore
         or a step taken back would otherwise bring back at the old width."""
-        with torch.no_grad():
-            self.policy.log_std.add_(float(np.log(factor)))
-            self.policy.clamp_log_std_()
+        _scale_exploration(self.policy, factor)
         if self._kept is not None:
             tensors = dict(self._kept[0])
             tensors["policy.log_std"] = (tensors["policy.log_std"] + float(np.log(factor))).clamp(
@@ -854,6 +850,13 @@ class Evolution:
             out["success_stock"] = stock["success"]
         write_json(self.run_dir / SUMMARY, out)
         return out
+
+
+def _scale_exploration(policy: GaussianMLPPolicy, factor: float) -> None:
+    """Multiply a policy's exploration std by ``factor`` (its log-std shifted, within its floor)."""
+    with torch.no_grad():
+        policy.log_std.add_(float(np.log(factor)))
+        policy.clamp_log_std_()
 
 
 def switched(history: list | None, value, round_: int, before) -> list:
