@@ -12,6 +12,7 @@ import robosuite
 from tqdm import tqdm
 
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
+from herd_robosuite.models.morph import CONTACT_SOLIMP, morph_table
 from herd_robosuite.models.space import TARGETS, load_space
 from herd_robosuite.throughput import step_ratio
 
@@ -41,11 +42,26 @@ def _hand_geoms(model) -> np.ndarray:
     return np.array([model.geom(i).name.startswith("gripper0_") for i in range(model.ngeom)])
 
 
+def _fading_geoms(env, model) -> np.ndarray:
+    """The hand's geoms whose contact is fading at the robot's alpha: below its full force, above none."""
+    space = load_space(env.herd_target)
+    table = morph_table(space)
+    values = table.evaluate(env.herd_alpha)
+    strength = values["contact"] * values["solimp"][:, 1] / CONTACT_SOLIMP[1]
+    prefix = env.robots[0].gripper["right"].naming_prefix
+    fading = np.zeros(model.ngeom, dtype=bool)
+    for name, s in zip(table.contact["geoms"], strength):
+        fading[model.geom(prefix + name).id] = 0.0 < s < 1.0
+    return fading
+
+
 def rollout_is_stable(env, steps: int, rng) -> tuple[bool, str]:
     """Random actions for ``steps`` steps: no NaN, no MuJoCo warning, no hand contact deeper than 5 mm.
 
     Penetration counts contacts between the hand (the part that evolves, at
-    alpha = 1 the gripper) and the world. Left out: the stock arm's own contacts
+    alpha = 1 the gripper) and the world. Left out: the contacts of a geom whose
+    contact is fading (``models/morph.py``: it applies a fraction of a hard
+    contact's force, and sinks by design as it thins away), the stock arm's own contacts
     (robosuite's links, driven into a light cube by full random commands, sink
     up to ~3 cm — robosuite's doing, not the evolution's), objects knocked onto
     the floor, and the robot's contacts with itself, which are overlaps its shape
@@ -55,7 +71,7 @@ def rollout_is_stable(env, steps: int, rng) -> tuple[bool, str]:
     env.reset()
     data = env.sim.data._data
     model = env.sim.model._model
-    robot, hand = _robot_geoms(model), _hand_geoms(model)
+    robot, hand = _robot_geoms(model), _hand_geoms(model) & ~_fading_geoms(env, model)
     low, high = env.action_spec
     for _ in range(steps):
         env.step(rng.uniform(low, high))
@@ -68,9 +84,11 @@ def rollout_is_stable(env, steps: int, rng) -> tuple[bool, str]:
             contact = data.contact
             g1, g2 = contact.geom1[: data.ncon], contact.geom2[: data.ncon]
             ours = (hand[g1] & ~robot[g2]) | (hand[g2] & ~robot[g1])
-            depth = -np.min(np.where(ours, contact.dist[: data.ncon], 0.0))
-            if depth > PENETRATION_LIMIT:
-                return False, f"penetration {1000 * depth:.1f} mm"
+            dist = np.where(ours, contact.dist[: data.ncon], 0.0)
+            deepest = int(np.argmin(dist))
+            if -dist[deepest] > PENETRATION_LIMIT:
+                pair = " / ".join(model.geom(int(g)).name for g in (g1[deepest], g2[deepest]))
+                return False, f"penetration {-1000 * dist[deepest]:.1f} mm ({pair})"
     return True, ""
 
 
@@ -85,7 +103,7 @@ def stability_sweep(target: str, random_alphas: int, steps: int, grid=(0.0, 0.25
             a[idx] = g
             alphas.append((f"{kind}={g}", a))
     alphas += [(f"random{i}", rng.uniform(0, 1, space.dim)) for i in range(random_alphas)]
-    env = make_env("Lift", target, 0.0)
+    env = make_env("Lift", target, 0.0, seed=seed)  # seeded: the cube's placement too
     failures = []
     for label, a in tqdm(alphas, desc=f"stability {target}", leave=False):
         set_alpha(env, a)

@@ -50,7 +50,9 @@ CONTYPE_OFF = 1 << 30
 #      gripper base cylinder's unused third size entry kept it from ever colliding).
 #   2: contacts fade with the geom's thickness (below), which counts only the size entries
 #      that bound its type.
-MORPH_VERSION = 2
+#   3: the robot's world has no air (models/robots.py HerdRobot.reset): the drag on a
+#      finger carrying the stock finger's inertia diverged under Euler.
+MORPH_VERSION = 3
 # A geom collides while its thickness (its smallest half-size that bounds it: a capsule's
 # radius, a cylinder's radius or half-height, a box's smallest half-side) is at least
 # CONTACT_MIN_SIZE: a shrinking finger would otherwise poke objects with a massless needle.

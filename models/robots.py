@@ -373,12 +373,21 @@ class HerdRobot(FixedBaseRobot):
 
     def reset(self, deterministic=False, rng=None):
         super().reset(deterministic, rng=rng)
+        model = self.sim.model._model
         # The hand makes the kinematic tree wide (51 dofs with a cube): sparse
         # constraint Jacobians solve faster than MuJoCo's dense default below 60 dofs.
-        self.sim.model._model.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_SPARSE
+        # No air. robosuite's arena has air (density 1.2, viscosity 2e-5), and MuJoCo drags
+        # each body as the box of the body's mass and inertia. robosuite gives the stock
+        # finger 0.01 kg m^2 on 20 g, a 1.7 m box; a finger on its way there that still
+        # turns on its hinges is braked by the drag of a metre-sized box, stiff enough for
+        # the Euler step to diverge (mjWARN_BADQACC under random commands). On bodies of
+        # their true size the air's drag is under a hundredth of their weight at 1 m/s.
+        model.opt.density = 0.0
+        model.opt.viscosity = 0.0
         self.midphase()
         anchor_confinement(self.sim, self.robot_model)
-        set_constants(self.sim.model._model)
+        set_constants(model)
 
     def midphase(self) -> MidphaseTrees:
         """The hand's canonical mid-phase trees in the current model (laid out on first use)."""

@@ -114,6 +114,7 @@ def test_the_robots_version_names_the_folders_after_the_first():
                                                      collapse_patience=3, max_steps=2_400_000, morph_version=version)
     assert name(1) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-cap2400k-seed0"
     assert name(2) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0"
+    assert name(3) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-noair-cap2400k-seed0"
 
 
 def test_the_exploration_scale_names_the_folders_of_carried_policies():
