@@ -4,7 +4,9 @@
 """
 from __future__ import annotations
 
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 import mujoco
 import numpy as np
@@ -144,10 +146,11 @@ def run(quick: bool = False) -> dict:
         result[f"step_ratio_{target}"] = rates["ratio"]
         stock.close()
         herd.close()
-    failures = []
-    for target in TARGETS:
-        failures += stability_sweep(target, random_alphas=10 if quick else 200, steps=50 if quick else 200)
+    # One process per target: the sweeps are independent and each takes minutes.
+    with ProcessPoolExecutor(len(TARGETS), mp_context=multiprocessing.get_context("spawn")) as pool:
+        sweeps = pool.map(stability_sweep, TARGETS, [10 if quick else 200] * len(TARGETS), [50 if quick else 200] * len(TARGETS))
+    failures = [f for sweep in sweeps for f in sweep]
     result["stability_sweep_failures"] = len(failures)
-    result["stability_failure_examples"] = failures[:5]
+    result["stability_failures"] = failures
     result["quick"] = quick
     return result
