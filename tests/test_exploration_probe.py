@@ -65,14 +65,16 @@ def test_the_jacobian_is_fitted_on_episodes_at_alpha_and_ahead_of_it():
                                             on_alpha=1)
     assert fit["jacobian"].shape == (40,) and np.all(np.isfinite(fit["jacobian"]))
     assert fit["success_on_alpha"] in (0.0, 1.0) and 0.0 <= fit["success_ahead"] <= 1.0
-    # The kept policy passed the round before (path.csv's last row); its mean action succeeds there.
+    # The mean action on the robot the kept policy passed (path.csv's last row): one deterministic
+    # outcome, whatever the seed. (The run trained on robots v2, with robosuite's air; on today's
+    # robots, without it, that mean action no longer succeeds there: README, the herd robot's world.)
     with open(RUN / "path.csv") as f:
         last = list(csv.DictReader(f))[-1]
     passed = np.array([float(v) for k, v in last.items() if k not in PATH_COLUMNS])
     factory = HandTaskFactory(scene=scene, robot=HERD, target=target, alpha=tuple(float(a) for a in passed))
-    mean = exploration_probe.fit_jacobian_at(policy, factory, passed, sample_range, n_episodes=2, seed=0, workers=1,
-                                             on_alpha=1, deterministic=True)
-    assert mean["success_on_alpha"] == 1.0
+    means = [exploration_probe.fit_jacobian_at(policy, factory, passed, sample_range, n_episodes=1, seed=seed, workers=1,
+                                               on_alpha=1, deterministic=True)["success_on_alpha"] for seed in (0, 1)]
+    assert means[0] == means[1] and means[0] in (0.0, 1.0)
 
 
 def test_each_robot_advances_one_parameter_toward_its_goal_and_stops_there():
