@@ -427,8 +427,8 @@ def steps_within(path: list[dict], distance: float) -> int | None:
 def linear_twin_key(config: dict, morph_versions: list, min_step: float | None = None,
                     exploration_scale: float | None = None) -> str:
     """What a deps run and its straight-line twin share: every path setting but the path search's,
-    the restore's patience, the robots' versions along the way, and the step control and exploration
-    scale they started with (None: the config's)."""
+    the restore's patience, the robots' versions given (:func:`against_linear` gives the first), and
+    the step control and exploration scale they started with (None: the config's)."""
     from herd_robosuite.learning.evolve import EvolveConfig
 
     shared = {k: config.get(k) for k in EvolveConfig.PATH_KEYS if k not in DEPS_ONLY}
@@ -442,8 +442,9 @@ def against_linear() -> list[dict]:
     """Each deps run beside the linear run of the same settings: the steps each had spent to pass a robot
     within the distance to alpha = 1 that both have reached (the nearer a run came, the later its
     steps; the issue's goal is deps <= 0.7x linear to success at the goal). Continued folders
-    stand for the runs they continue. A run whose step control, Jacobian design or exploration scale
-    changed on a resume counts its rounds before the first change only, under the settings it started with."""
+    stand for the runs they continue. A run whose step control, Jacobian design, exploration scale or
+    robots (``--accept-morph-change``) changed on a resume counts its rounds before the first change only,
+    under the settings it started with."""
     import numpy as np
 
     from herd_robosuite.learning.serialization import read_tensors
@@ -454,11 +455,12 @@ def against_linear() -> list[dict]:
         config, state = meta["config"], meta["state"]
         controls = state.get("min_steps") or [[None, 0]]
         scales = state.get("exploration_scales") or [[config.get("exploration_scale", 1.0), 0]]
-        switches = [history[1][1] for history in (controls, scales, state.get("jacobian_designs") or [])
+        versions = state.get("morph_versions") or [[1, 0]]
+        switches = [history[1][1] for history in (controls, scales, state.get("jacobian_designs") or [], versions)
                     if len(history) > 1]
         path = [r for r in state["path"] if not switches or r["round"] < min(switches)]
         if config["method"] in runs and len(path) > 1:
-            key = linear_twin_key(config, state.get("morph_versions", [[1, 0]]), controls[0][0], scales[0][0])
+            key = linear_twin_key(config, versions[:1], controls[0][0], scales[0][0])
             runs[config["method"]].append((folder.name, key, path))
 
     def reached(path: list[dict]) -> float:
