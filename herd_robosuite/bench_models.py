@@ -13,6 +13,7 @@ import numpy as np
 import robosuite
 from tqdm import tqdm
 
+from herd_robosuite.cli import mujoco_warnings_to_stderr
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
 from herd_robosuite.models.morph import CONTACT_SOLIMP, morph_table
 from herd_robosuite.models.space import TARGETS, load_space
@@ -147,7 +148,8 @@ def run(quick: bool = False) -> dict:
         stock.close()
         herd.close()
     # One process per target: the sweeps are independent and each takes minutes.
-    with ProcessPoolExecutor(len(TARGETS), mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(len(TARGETS), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=mujoco_warnings_to_stderr) as pool:
         sweeps = pool.map(stability_sweep, TARGETS, [10 if quick else 200] * len(TARGETS), [50 if quick else 200] * len(TARGETS))
     failures = [f for sweep in sweeps for f in sweep]
     result["stability_sweep_failures"] = len(failures)

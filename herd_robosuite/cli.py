@@ -47,9 +47,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def mujoco_warnings_to_stderr() -> None:
+    """Send MuJoCo's warnings to stderr: the library prints them on stdout, inside a command's JSON.
+
+    MuJoCo still counts each warning in ``MjData.warning``; only where its message goes changes.
+    """
+    import mujoco
+
+    mujoco.set_mju_user_warning(lambda message: print(f"MuJoCo warning: {message}", file=sys.stderr))
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    mujoco_warnings_to_stderr()
     try:
         return int(args.func(args) or 0)
     except (ValueError, FileNotFoundError, FileExistsError) as err:

@@ -88,3 +88,25 @@ def test_a_truncated_recording_is_named_with_the_frames_read(mocap_dir, tmp_path
     cut.write_bytes((mocap_dir / "vicon_upper_limb_box.c3d").read_bytes()[:300_000])
     line = _assert_one_error_line(capsys, ["reach", "follow", "--c3d", str(cut), "--no-video", "--json"])
     assert "cut.c3d is truncated" in line and "--allow-truncated" in line
+
+
+def test_mujoco_warnings_go_to_stderr_and_are_still_counted(capfd):
+    """A command's JSON is stdout; MuJoCo prints its warnings there unless told otherwise."""
+    import mujoco
+
+    from herd_robosuite.cli import mujoco_warnings_to_stderr
+
+    model = mujoco.MjModel.from_xml_string(
+        "<mujoco><worldbody><body><joint type='hinge'/><geom size='0.1'/></body></worldbody></mujoco>")
+    data = mujoco.MjData(model)
+    previous = mujoco.get_mju_user_warning()
+    mujoco_warnings_to_stderr()
+    try:
+        data.qvel[0] = 1e30  # the step rejects the velocity: mjWARN_BADQVEL
+        mujoco.mj_step(model, data)
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    out, err = capfd.readouterr()
+    assert out == ""
+    assert "MuJoCo warning: Nan, Inf or huge value in QVEL" in err
+    assert data.warning[mujoco.mjtWarning.mjWARN_BADQVEL].number == 1
