@@ -295,6 +295,7 @@ def test_a_checkpoint_of_older_robots_resumes_only_when_told_and_says_where_they
     """A change to the evolving robots (MORPH_VERSION) never continues a run silently on other robots."""
     import shutil
 
+    from herd_robosuite.learning.evolve import Evolution
     from herd_robosuite.learning.serialization import read_tensors, write_tensors
     from herd_robosuite.models.morph import MORPH_VERSION
 
@@ -307,6 +308,16 @@ def test_a_checkpoint_of_older_robots_resumes_only_when_told_and_says_where_they
     write_tensors(run_dir / CHECKPOINT, tensors, meta)
     with pytest.raises(ValueError, match="--accept-morph-change"):
         evolve(_quick(run_dir, resume=True))
+    # The kept policy's measurement was on the other robots: the next measured is kept, none restored before.
+    assert read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")[1]["state"]["best_success"] is not None
+    continued = Evolution(_quick(run_dir, resume=True, accept_morph_change=True))
+    continued._build()
+    try:
+        continued.load_checkpoint()
+        assert continued.state.best_success is None
+    finally:
+        continued.sampler.close()
+        continued.layout_env.close()
     result = evolve(_quick(run_dir, resume=True, accept_morph_change=True))
     assert result["morph_versions"] == [[1, 0], [MORPH_VERSION, ref["rounds"]]]
 

@@ -83,7 +83,8 @@ success on alpha and none ahead, while that policy had succeeded there, it is pu
 back instead of taking another step (a ``restore`` batch). Not for ``scratch`` at
 the goal, whose curriculum moves the episodes' start, so batches do not compare. The next steps draw other episodes, so they do
 not repeat the step that failed. Nothing changes until it acts, so a resumed run may
-switch it; a checkpoint without a kept policy keeps the next one it measures.
+switch it; a checkpoint without a kept policy, or one continued on other robots
+(``--accept-morph-change``), keeps the next one it measures.
 
 **What passes a threshold** (``gate``). ``sampled`` (the default): the success
 of sampled episodes, actions drawn from the policy's Gaussian. Those are
@@ -513,6 +514,9 @@ class Evolution:
                                  f"evolving robots, this code builds version {MORPH_VERSION} (models/morph.py "
                                  "MORPH_VERSION); pass --accept-morph-change to continue it on today's robots")
             self.state.morph_versions.append([MORPH_VERSION, self.state.round])
+            # The kept policy's success was measured on the other robots: a restore would put back a
+            # policy that may fail on these (the Sawyer's at the fade failed every batch). Keep the next.
+            self.state.best_success = None
         if "kept" in meta:
             self._kept = ({k[5:]: v for k, v in tensors.items() if k.startswith("kept.")}, meta["kept"])
         else:
