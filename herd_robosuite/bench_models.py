@@ -15,7 +15,7 @@ from tqdm import tqdm
 
 from herd_robosuite.cli import mujoco_warnings_to_stderr
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
-from herd_robosuite.models.morph import CONTACT_SOLIMP, morph_table
+from herd_robosuite.models.morph import morph_table
 from herd_robosuite.models.space import TARGETS, load_space
 from herd_robosuite.throughput import step_ratio
 
@@ -46,15 +46,13 @@ def _hand_geoms(model) -> np.ndarray:
 
 
 def _fading_geoms(env, model) -> np.ndarray:
-    """The hand's geoms whose contact is fading at the robot's alpha: below its full force, above none."""
-    space = load_space(env.herd_target)
-    table = morph_table(space)
+    """The hand's geoms whose contact is fading at the robot's alpha: colliding, below its full force."""
+    table = morph_table(load_space(env.herd_target))
     values = table.evaluate(env.herd_alpha)
-    strength = values["contact"] * values["solimp"][:, 1] / CONTACT_SOLIMP[1]
     prefix = env.robots[0].gripper["right"].naming_prefix
     fading = np.zeros(model.ngeom, dtype=bool)
-    for name, s in zip(table.contact["geoms"], strength):
-        fading[model.geom(prefix + name).id] = 0.0 < s < 1.0
+    for name, active, strength in zip(table.contact["geoms"], values["contact"], values["strength"]):
+        fading[model.geom(prefix + name).id] = active > 0 and strength < 1.0
     return fading
 
 

@@ -421,6 +421,7 @@ class MorphTable:
         active = (thickness >= fade_from).astype(float)
         out["contact"] = active
         strength = np.clip((thickness - fade_from) / (fade_to - fade_from), 0.0, 1.0)
+        out["strength"] = strength  # the fraction of a hard contact's force, where the geom collides
         out["solimp"] = faded_solimp(strength)
         # Explicit contact pairs ignore contype: switch a pair off once either of its geoms
         # vanished, and fade it with the weaker of the two.
