@@ -311,12 +311,50 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
     return target, method, jacobian
 
 
+TARGETS = ("sawyer", "jaco")
+METHODS = ("deps", "linear", "finetune", "scratch")
+REACHED = 0.8  # success on the alpha = 1 robot that ends a run (herd evolve's goal threshold)
+
+
+def cell_row(rows: list[dict], target: str, method: str, seed: int = 0) -> dict | None:
+    """The finished row that stands for a (target, method) cell: the cheapest that reached success on the
+    target robot, else the one on the newest robots, and of those the one that spent the most steps (a
+    continuation holds its capped run). None where the cell has no finished row."""
+    mine = [r for r in rows if (r["target"], r["method"], r["seed"]) == (target, method, seed)]
+    if not mine:
+        return None
+    reached = [r for r in mine if (r["success_target"] or 0) >= REACHED]
+    if reached:
+        return min(reached, key=lambda r: r["steps"])
+    return max(mine, key=lambda r: (_morph_version(r), r["steps"]))
+
+
+def cell_lines(rows: list[dict], seed: int = 0) -> list[str]:
+    """The table of the eight (target, method) cells at one seed, one finished row each (:func:`cell_row`)."""
+    lines = [f"## The eight cells, seed {seed}", "",
+             "Each cell's run that reached success >= 0.8 on the alpha = 1 robot with the fewest steps, else "
+             "its run on the newest robots that spent the most (every run of a cell is in the table below).", "",
+             "| target | method | preset | robots | cap | status | steps | wall (min) | alpha reached | "
+             "success alpha=1 | success stock |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for target in TARGETS:
+        for method in METHODS:
+            r = cell_row(rows, target, method, seed)
+            if r is None:
+                lines.append(f"| {target} | {method} | | | | not finished (see In progress) | | | | | |")
+                continue
+            lines.append(f"| {target} | {method} | {r['preset']} | {_robots_cell(r)} | {r['max_steps']:,} | "
+                         f"{r['status']} | {r['steps']:,} | {r['wall_s'] / 60:.1f} | {_alpha_cell(row_folder(r))} | "
+                         f"{r['success_target']} | {r['success_stock']} |")
+    return lines + [""]
+
+
 def write_tables(rows: list[dict]) -> None:
     rows = sorted(rows, key=lambda r: (r["target"], r["preset"], r["method"], str(r["jacobian"]), r.get("gate") or "sampled",
                                          _gate_robots(r), _sample_range(r), bool(r.get("hold_new_inputs")), r["seed"],
                                          r["max_steps"]))
     write_json(RESULTS / "evolution.json", rows)
-    lines = ["# Hand-to-robot evolution (default scene)", "", "## Finished runs", "",
+    lines = ["# Hand-to-robot evolution (default scene)", ""] + cell_lines(rows) + ["## Finished runs", "",
              "Steps count every simulated step: probes, Jacobian rollouts, training and evaluations. "
              "`success_target`: deterministic, on the alpha = 1 robot; `success_stock`: the same policy on "
              "robosuite's stock robot through the adapter. `status` capped: the run hit `max_steps` first. "

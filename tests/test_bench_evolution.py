@@ -228,3 +228,23 @@ def test_a_run_under_the_step_control_goes_on_from_where_a_fixed_step_run_stands
     assert (target / "evolution.safetensors").exists()
     assert json.loads((target / bench_evolution.CONTINUED).read_text())["continues"] == \
         "sawyer-linear-default-l2-cap2400k-seed0"
+
+
+def test_a_cell_stands_for_its_cheapest_success_else_its_longest_run_on_the_newest_robots():
+    row = lambda steps, success, version=3, method="deps", seed=0: {  # noqa: E731
+        "target": "sawyer", "method": method, "seed": seed, "steps": steps, "success_target": success,
+        "morph_versions": [[version, 0]]}
+    old_and_long, newer, newest = row(2_000_000, 0.0, version=1), row(600_000, 0.0, version=2), row(900_000, 0.0)
+    rows = [old_and_long, newer, newest, row(5_000_000, 0.0, seed=1), row(100, 1.0, method="linear")]
+    assert bench_evolution.cell_row(rows, "sawyer", "deps") is newest
+    assert bench_evolution.cell_row(rows + [row(700_000, 0.0)], "sawyer", "deps") is newest
+    cheap, dear = row(1_500_000, 0.9, version=2), row(1_800_000, 1.0)
+    assert bench_evolution.cell_row(rows + [dear, cheap], "sawyer", "deps") is cheap
+    assert bench_evolution.cell_row(rows, "jaco", "deps") is None
+
+
+def test_the_committed_table_lists_all_eight_cells():
+    table = (bench_evolution.RESULTS / "evolution.md").read_text()
+    section = table.split("## The eight cells, seed 0", 1)[1].split("## Finished runs", 1)[0]
+    cells = {tuple(line.split(" | ")[:2]) for line in section.splitlines() if line.startswith("| sawyer") or line.startswith("| jaco")}
+    assert cells == {(f"| {t}", m) for t in bench_evolution.TARGETS for m in bench_evolution.METHODS}
