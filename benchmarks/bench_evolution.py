@@ -313,17 +313,18 @@ def parse_cell(text: str) -> tuple[str, str, str | None]:
 
 TARGETS = ("sawyer", "jaco")
 METHODS = ("deps", "linear", "finetune", "scratch")
-REACHED = 0.8  # success on the alpha = 1 robot that ends a run (herd evolve's goal threshold)
 
 
 def cell_row(rows: list[dict], target: str, method: str, seed: int = 0) -> dict | None:
     """The finished row that stands for a (target, method) cell: the cheapest that reached success on the
     target robot, else the one on the newest robots, and of those the one that spent the most steps (a
     continuation holds its capped run). None where the cell has no finished row."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+
     mine = [r for r in rows if (r["target"], r["method"], r["seed"]) == (target, method, seed)]
     if not mine:
         return None
-    reached = [r for r in mine if (r["success_target"] or 0) >= REACHED]
+    reached = [r for r in mine if (r["success_target"] or 0) >= EvolveConfig.goal_success]
     if reached:
         return min(reached, key=lambda r: r["steps"])
     return max(mine, key=lambda r: (_morph_version(r), r["steps"]))
