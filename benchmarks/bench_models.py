@@ -6,7 +6,7 @@ import argparse
 import json
 
 from herd_robosuite.bench_models import run
-from herd_robosuite.cli import mujoco_warnings_to_stderr
+from herd_robosuite._quiet import mujoco_warnings_to_stderr
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)

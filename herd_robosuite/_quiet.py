@@ -1,4 +1,4 @@
-"""Silence robosuite's console spam without touching robosuite's folder.
+"""Silence robosuite's console spam without touching robosuite's folder, and keep MuJoCo's warnings off stdout.
 
 robosuite reads ``robosuite.macros_private`` at import time if such a module
 exists; a module registered in ``sys.modules`` under that name is enough. Users
@@ -34,3 +34,13 @@ def silence_robosuite() -> None:
     ROBOSUITE_DEFAULT_LOGGER.setLevel(_LEVEL)
     for handler in ROBOSUITE_DEFAULT_LOGGER.handlers:
         handler.setLevel(_LEVEL)
+
+
+def mujoco_warnings_to_stderr() -> None:
+    """Send MuJoCo's warnings to stderr: the library prints them on stdout, inside a command's JSON.
+
+    MuJoCo still counts each warning in ``MjData.warning``; only where its message goes changes.
+    """
+    import mujoco
+
+    mujoco.set_mju_user_warning(lambda message: print(f"MuJoCo warning: {message}", file=sys.stderr))

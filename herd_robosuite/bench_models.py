@@ -13,7 +13,7 @@ import numpy as np
 import robosuite
 from tqdm import tqdm
 
-from herd_robosuite.cli import mujoco_warnings_to_stderr
+from herd_robosuite._quiet import mujoco_warnings_to_stderr
 from herd_robosuite.evolution import STOCK, make_env, set_alpha
 from herd_robosuite.models.morph import morph_table
 from herd_robosuite.models.space import TARGETS, load_space

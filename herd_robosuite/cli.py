@@ -10,6 +10,8 @@ import importlib
 import json
 import sys
 
+from herd_robosuite._quiet import mujoco_warnings_to_stderr
+
 # Modules that add sub-commands; each defines ``register(subparsers)``.
 COMMAND_MODULES = [
     "herd_robosuite.commands.bench",  # first: the others add ``herd bench`` targets to it
@@ -45,16 +47,6 @@ def build_parser() -> argparse.ArgumentParser:
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(subparsers)
     return parser
-
-
-def mujoco_warnings_to_stderr() -> None:
-    """Send MuJoCo's warnings to stderr: the library prints them on stdout, inside a command's JSON.
-
-    MuJoCo still counts each warning in ``MjData.warning``; only where its message goes changes.
-    """
-    import mujoco
-
-    mujoco.set_mju_user_warning(lambda message: print(f"MuJoCo warning: {message}", file=sys.stderr))
 
 
 def main(argv: list[str] | None = None) -> int:
