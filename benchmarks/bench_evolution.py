@@ -332,8 +332,10 @@ def cell_row(rows: list[dict], target: str, method: str, seed: int = 0) -> dict 
 
 def cell_lines(rows: list[dict], seed: int = 0) -> list[str]:
     """The table of the eight (target, method) cells at one seed, one finished row each (:func:`cell_row`)."""
+    from herd_robosuite.learning.evolve import EvolveConfig
+
     lines = [f"## The eight cells, seed {seed}", "",
-             "Each cell's run that reached success >= 0.8 on the alpha = 1 robot with the fewest steps, else "
+             f"Each cell's run that reached success >= {EvolveConfig.goal_success:g} on the alpha = 1 robot with the fewest steps, else "
              "its run on the newest robots that spent the most (every run of a cell is in the table below).", "",
              "| target | method | preset | robots | cap | status | steps | wall (min) | alpha reached | "
              "success alpha=1 | success stock |",
