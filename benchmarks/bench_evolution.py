@@ -579,9 +579,101 @@ def report() -> None:
         print(json.dumps(r))
 
 
-def main() -> int:
-    from herd_robosuite.learning.evolve import GATE_ROBOTS, STARTS_AT_GOAL, config_from_preset, evolve, render_run
+def run_folder_name(config, cap: int, **earlier) -> str:
+    """The run folder of ``config``'s cell under ``cap`` on today's robots. ``earlier``: :func:`cell_name`'s
+    settings of an earlier form of the cell (``morph_version``, ``collapse_patience``, ``min_step``,
+    ``jacobian_design``, ``exploration_scale``), in place of ``config``'s."""
     from herd_robosuite.models.morph import MORPH_VERSION
+
+    settings = dict(held=config.hold_new_inputs, gate_robots=config.gate_robots, sample_range=config.sample_range,
+                    collapse_patience=config.collapse_patience, morph_version=MORPH_VERSION,
+                    exploration_scale=config.exploration_scale, jacobian_actions=config.jacobian_actions,
+                    min_step=config.min_step, jacobian_design=config.jacobian_design)
+    settings.update(earlier)
+    return cell_name(config.target, config.method, config.jacobian if config.method == "deps" else None,
+                     config.preset, config.seed, config.step_metric, config.gate, cap, **settings)
+
+
+def earlier_forms(config, accept_morph_change: bool = False, continues: str | None = None) -> list:
+    """The (uncapped folder name, collapse patience or None) of the earlier forms of ``config``'s cell that a
+    new run may continue (:func:`continue_capped`'s ``before``), in the order they are tried: each version of
+    the robots (older ones only with ``accept_morph_change``), with the restore and without it (continued
+    only where the restore would not have acted). Only when a run to continue is named (``continues``):
+    the cell with fixed steps, with random Jacobian draws or under that run's exploration scale."""
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.models.morph import MORPH_VERSION
+
+    restores = config.collapse_patience and config.method not in STARTS_AT_GOAL
+    versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if accept_morph_change else [])
+    before = []
+    for version in versions:
+        before.append((run_folder_name(config, DEFAULT_CAP, morph_version=version), None))
+        if restores:
+            before.append((run_folder_name(config, DEFAULT_CAP, morph_version=version, collapse_patience=0),
+                           config.collapse_patience))
+    if continues:
+        own = (config.min_step, config.jacobian_design, config.exploration_scale)
+        for form in itertools.product(dict.fromkeys([config.min_step, None]),
+                                      dict.fromkeys([config.jacobian_design, "random"]),
+                                      dict.fromkeys([config.exploration_scale, named_exploration_scale(continues)])):
+            if form != own:
+                min_step, design, scale = form
+                before += [(run_folder_name(config, DEFAULT_CAP, morph_version=version, min_step=min_step,
+                                            jacobian_design=design, exploration_scale=scale), None)
+                           for version in versions]
+    return before[1:]  # the first is the cell itself
+
+
+def row_command(args: argparse.Namespace, config, continues: str | None) -> str:
+    """The ``herd evolve`` command that reproduces a row: every path setting spelled out where defaults have
+    changed over the table's life (a row must not change meaning when a default does)."""
+    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+
+    method = config.method
+    words = [f"herd evolve --target {config.target} --method {method} --preset {config.preset} --seed {config.seed}",
+             f"--max-steps {args.max_steps} --workers {args.workers}"]
+    if method == "deps":
+        words.append(f"--jacobian {config.jacobian}")
+    if args.step_metric:
+        words.append(f"--step-metric {args.step_metric}")
+    if args.gate:
+        words.append(f"--gate {args.gate}")
+    if args.free_inputs:
+        words.append("--no-hold-new-inputs")
+    if args.accept_morph_change and continues:
+        words.append("--resume --accept-morph-change")
+    if method not in STARTS_AT_GOAL:
+        words.append(f"--gate-robots {config.gate_robots} --sample-range {config.sample_range:g} "
+                     f"--collapse-patience {config.collapse_patience}")
+    if config.exploration_scale != 1.0:
+        words.append(f"--exploration-scale {config.exploration_scale:g}")
+    if args.jacobian_actions:
+        words.append(f"--jacobian-actions {args.jacobian_actions}")
+    if args.min_step:
+        words.append(f"--min-step {args.min_step:g}")
+    if args.jacobian_design:
+        words.append(f"--jacobian-design {args.jacobian_design}")
+    if continues and not args.accept_morph_change:
+        words.append("--resume")
+    return " ".join(words)
+
+
+SAME_CELL = ("method", "target", "seed", "preset", "jacobian", "step_metric", "gate", "max_steps")
+
+
+def same_cell(a: dict, b: dict) -> bool:
+    """Whether two rows are of the same cell under the same settings (a new row replaces such an old one).
+    Settings that rows before them lack compare as they ran."""
+    readings = (_gate_robots, _sample_range, _collapse_patience, _morph_version, _exploration_scale,
+                _jacobian_actions, _min_steps, _jacobian_designs, _exploration_scales)
+    return (all(a.get(k) == b.get(k) for k in SAME_CELL)
+            and bool(a.get("hold_new_inputs")) == bool(b.get("hold_new_inputs"))
+            and all(read(a) == read(b) for read in readings))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The script's arguments (a row's ``bench`` field is a command line of them)."""
+    from herd_robosuite.learning.evolve import GATE_ROBOTS
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
@@ -624,6 +716,28 @@ def main() -> int:
     parser.add_argument("--continues", metavar="FOLDER",
                         help="which of the cell's capped runs a new run continues (default: the largest cap)")
     parser.add_argument("--workers", type=int, default=2)
+    return parser
+
+
+def cell_config(args: argparse.Namespace, target: str, method: str, jacobian: str | None, seed: int):
+    """The ``herd evolve`` settings of one cell and seed under the script's arguments (the run folder is set
+    later, from them)."""
+    from herd_robosuite.learning.evolve import config_from_preset
+
+    return config_from_preset(args.preset, target=target, method=method, seed=seed, jacobian=jacobian,
+                              step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
+                              hold_new_inputs=False if args.free_inputs else None, gate_robots=args.gate_robots,
+                              sample_range=args.sample_range, collapse_patience=args.collapse_patience,
+                              exploration_scale=args.exploration_scale, jacobian_actions=args.jacobian_actions,
+                              min_step=args.min_step, jacobian_design=args.jacobian_design,
+                              accept_morph_change=args.accept_morph_change, workers=args.workers, progress=True,
+                              run_dir="unused")
+
+
+def main() -> int:
+    from herd_robosuite.learning.evolve import evolve, render_run
+
+    parser = build_parser()
     args = parser.parse_args()
     if args.report:
         report()
@@ -634,40 +748,11 @@ def main() -> int:
     for text in args.cell:
         target, method, jacobian = parse_cell(text)
         for seed in args.seed or [0]:
-            config = config_from_preset(args.preset, target=target, method=method, seed=seed,
-                                        jacobian=jacobian, step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
-                                        hold_new_inputs=False if args.free_inputs else None,
-                                        gate_robots=args.gate_robots, sample_range=args.sample_range,
-                                        collapse_patience=args.collapse_patience,
-                                        exploration_scale=args.exploration_scale,
-                                        jacobian_actions=args.jacobian_actions, min_step=args.min_step,
-                                        jacobian_design=args.jacobian_design,
-                                        accept_morph_change=args.accept_morph_change,
-                                        workers=args.workers, progress=True, run_dir="unused")
-            name_of = lambda cap, patience=config.collapse_patience, version=MORPH_VERSION, min_step=config.min_step, design=config.jacobian_design, scale=config.exploration_scale: cell_name(  # noqa: E731
-                target, method, jacobian if method == "deps" else None, args.preset, seed, config.step_metric,
-                config.gate, cap, held=config.hold_new_inputs, gate_robots=config.gate_robots,
-                sample_range=config.sample_range, collapse_patience=patience, morph_version=version,
-                exploration_scale=scale, jacobian_actions=config.jacobian_actions,
-                min_step=min_step, jacobian_design=design)
-            run_dir = RUNS / name_of(args.max_steps)
-            restores = config.collapse_patience and method not in STARTS_AT_GOAL
-            versions = [MORPH_VERSION] + (list(range(MORPH_VERSION - 1, 0, -1)) if args.accept_morph_change else [])
-            before = []  # the cell's earlier forms, each version's with and without the restore
-            for version in versions:
-                before.append((name_of(DEFAULT_CAP, version=version), None))
-                if restores:
-                    before.append((name_of(DEFAULT_CAP, 0, version=version), config.collapse_patience))
-            if args.continues:  # the cell with fixed steps, random draws or the named run's std, only when named
-                scales = [config.exploration_scale, named_exploration_scale(args.continues)]
-                for min_step, design, scale in itertools.product(dict.fromkeys([config.min_step, None]),
-                                                                 dict.fromkeys([config.jacobian_design, "random"]),
-                                                                 dict.fromkeys(scales)):
-                    if (min_step, design, scale) != (config.min_step, config.jacobian_design, config.exploration_scale):
-                        before += [(name_of(DEFAULT_CAP, version=version, min_step=min_step, design=design,
-                                            scale=scale), None) for version in versions]
-            before = before[1:]  # the first is the cell itself
-            continue_capped(run_dir, name_of(DEFAULT_CAP), args.max_steps, before, source=args.continues)
+            config = cell_config(args, target, method, jacobian, seed)
+            run_dir = RUNS / run_folder_name(config, args.max_steps)
+            before = earlier_forms(config, accept_morph_change=args.accept_morph_change, continues=args.continues)
+            continue_capped(run_dir, run_folder_name(config, DEFAULT_CAP), args.max_steps, before,
+                            source=args.continues)
             continues = (json.loads((run_dir / CONTINUED).read_text())["continues"]
                          if (run_dir / CONTINUED).exists() else None)
             config.run_dir, config.resume = str(run_dir), (run_dir / "evolution.safetensors").exists()
@@ -675,36 +760,10 @@ def main() -> int:
             print(f"== {run_dir.name} ({how})", flush=True)
             result = evolve(config)
             render_run(run_dir)
-            switches = ((f" --min-step {args.min_step:g}" if args.min_step else "")
-                        + (f" --jacobian-design {args.jacobian_design}" if args.jacobian_design else ""))
-            command = (f"herd evolve --target {target} --method {method} --preset {args.preset} --seed {seed} "
-                       f"--max-steps {args.max_steps} --workers {args.workers}"
-                       + (f" --jacobian {jacobian}" if method == "deps" else "")
-                       + (f" --step-metric {args.step_metric}" if args.step_metric else "")
-                       + (f" --gate {args.gate}" if args.gate else "")
-                       + (" --no-hold-new-inputs" if args.free_inputs else "")
-                       + (" --resume --accept-morph-change" if args.accept_morph_change and continues else "")
-                       + (f" --gate-robots {config.gate_robots} --sample-range {config.sample_range:g}"
-                          f" --collapse-patience {config.collapse_patience}"
-                          if method not in STARTS_AT_GOAL else "")  # explicit: defaults change, rows must not
-                       + (f" --exploration-scale {config.exploration_scale:g}" if config.exploration_scale != 1.0 else "")
-                       + (f" --jacobian-actions {args.jacobian_actions}" if args.jacobian_actions else "")
-                       + switches + (" --resume" if continues and not args.accept_morph_change else ""))
             row = {key: result.get(key) for key in ROW_KEYS}
-            row.update(max_steps=args.max_steps, continues=continues, command=command,
+            row.update(max_steps=args.max_steps, continues=continues, command=row_command(args, config, continues),
                        bench="python benchmarks/bench_evolution.py " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
-            same = lambda r: (all(r.get(k) == row[k] for k in ("method", "target", "seed", "preset", "jacobian",  # noqa: E731
-                                                              "step_metric", "gate", "max_steps"))
-                              and bool(r.get("hold_new_inputs")) == bool(row["hold_new_inputs"])
-                              and _gate_robots(r) == _gate_robots(row) and _sample_range(r) == _sample_range(row)
-                              and _collapse_patience(r) == _collapse_patience(row)
-                              and _morph_version(r) == _morph_version(row)
-                              and _exploration_scale(r) == _exploration_scale(row)
-                              and _jacobian_actions(r) == _jacobian_actions(row)
-                              and _min_steps(r) == _min_steps(row)
-                              and _jacobian_designs(r) == _jacobian_designs(row)
-                              and _exploration_scales(r) == _exploration_scales(row))
-            existing = [r for r in existing if not same(r)] + [row]
+            existing = [r for r in existing if not same_cell(r, row)] + [row]
             write_tables(existing)
             print(json.dumps(row), flush=True)
     return 0

@@ -248,3 +248,22 @@ def test_the_committed_table_lists_all_eight_cells():
     section = table.split("## The eight cells, seed 0", 1)[1].split("## Finished runs", 1)[0]
     cells = {tuple(line.split(" | ")[:2]) for line in section.splitlines() if line.startswith("| sawyer") or line.startswith("| jaco")}
     assert cells == {(f"| {t}", m) for t in bench_evolution.TARGETS for m in bench_evolution.METHODS}
+
+
+def test_each_row_on_todays_robots_is_reproduced_by_its_bench_command():
+    """A row's ``bench`` field, parsed again, gives its ``herd evolve`` command and its run folder."""
+    import shlex
+
+    from herd_robosuite.models.morph import MORPH_VERSION
+
+    rows = [r for r in json.loads((bench_evolution.RESULTS / "evolution.json").read_text())
+            if bench_evolution._morph_version(r) == MORPH_VERSION]
+    assert rows
+    for row in rows:
+        args = bench_evolution.build_parser().parse_args(shlex.split(row["bench"])[2:])
+        cell = next(c for c in map(bench_evolution.parse_cell, args.cell) if c[:2] == (row["target"], row["method"]))
+        config = bench_evolution.cell_config(args, *cell, row["seed"])
+        assert bench_evolution.row_command(args, config, row["continues"]) == row["command"]
+        assert bench_evolution.run_folder_name(config, args.max_steps) == bench_evolution.row_folder(row).name
+        assert bench_evolution.same_cell(row, dict(row, steps=1, wall_s=1.0))  # results differ, settings do not
+        assert not bench_evolution.same_cell(row, dict(row, min_steps=[[0.001, 0]]))
