@@ -39,7 +39,7 @@ ROW_KEYS = ("method", "target", "seed", "preset", "jacobian", "jacobian_actions"
 DEFAULT_CAP = 600_000
 UNNAMED_RANGE = 0.1  # the sample range of every run before the option: their folders and rows do not name it
 CONTINUED = "continued.json"  # in a run folder that began as a copy of a capped run
-MORPH_TAGS = {2: "fade", 3: "fade-noair"}  # version of the evolving robots (models/morph.py MORPH_VERSION) -> its folder tag; 1: none
+MORPH_TAGS = {2: "fade", 3: "fade-noair", 4: "fade-noair-softlim"}  # version of the evolving robots (models/morph.py MORPH_VERSION) -> its folder tag; 1: none
 
 
 def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed: int, metric: str,
@@ -374,7 +374,7 @@ def write_tables(rows: list[dict]) -> None:
              "the methods that start at the goal). `restore`: after how many batches without a success a collapsed "
              "policy is put back (`--collapse-patience`; off for every row before it). `robots`: the version of the "
              "evolving robots a run trained on (models/morph.py `MORPH_VERSION`; v1: contacts switched off at 1 mm, "
-             "v2: they fade from 3 mm; v3: no air, whose drag diverged on a finger carrying the stock finger's inertia). `std`: the factor on the carried policy's exploration std at the start "
+             "v2: they fade from 3 mm; v3: no air, whose drag diverged on a finger carrying the stock finger's inertia; v4: the synchronised joints' limits soften to the stock gripper's as they open). `std`: the factor on the carried policy's exploration std at the start "
              "(`--exploration-scale`; 1, the expert's own, for every row before it; n/a for scratch). `alpha reached`: the robot a run ended on, the mean of its D "
              "parameters (and their range where they differ). `path batches`: the mean success of the batches on the path (`bench_evolution.path_success`), "
              "and their number.", "",

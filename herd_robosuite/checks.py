@@ -4,7 +4,8 @@
   configurations, against Adroit's own (untouched) MJCF from gymnasium-robotics;
 - alpha = 1: fingertip positions relative to the grip site, across the whole
   stroke of the synchronised joints, against robosuite's own stock gripper MJCF,
-  and the synchronised joints' ranges against the stock joints' ranges.
+  and the synchronised joints' ranges and dynamics (damping, armature, friction
+  loss, the softness of their limits) against the stock joints'.
 """
 from __future__ import annotations
 
@@ -19,6 +20,14 @@ from herd_robosuite.models.morph import sync_specs
 from herd_robosuite.models.space import load_space
 
 STOCK_GRIPPER_XML = {"sawyer": "rethink_gripper.xml", "jaco": "jaco_three_finger_gripper.xml"}
+# What moves a synchronised joint besides its kinematics: (model, joint view) -> values.
+JOINT_DYNAMICS = {
+    "damping": lambda m, j: m.dof_damping[j.dofadr[0]],
+    "armature": lambda m, j: m.dof_armature[j.dofadr[0]],
+    "frictionloss": lambda m, j: m.dof_frictionloss[j.dofadr[0]],
+    "solreflimit": lambda m, j: j.solref,
+    "solimplimit": lambda m, j: j.solimp,
+}
 
 
 def stock_gripper_model(target: str) -> mujoco.MjModel:
@@ -68,6 +77,9 @@ def alpha1_gripper_match(target: str, stroke_samples: int = 50, seed: int = 0) -
     ranges_equal = all(
         np.allclose(ours.joint(name).range, stock.joint(s["stock_joint"]).range, atol=1e-9) for name, s in syncs.items()
     )
+    dynamics_unequal = sorted({f"{name}.{field}" for name, s in syncs.items() for field, read in JOINT_DYNAMICS.items()
+                               if not np.allclose(read(ours, ours.joint(name)),
+                                                  read(stock, stock.joint(s["stock_joint"])), atol=1e-9)})
     rng = np.random.default_rng(seed)
     worst = 0.0
     for k in range(stroke_samples):
@@ -86,7 +98,8 @@ def alpha1_gripper_match(target: str, stroke_samples: int = 50, seed: int = 0) -
             rs = d_stock.site_xmat[gs_stock].reshape(3, 3).T @ (tip_world - d_stock.site_xpos[gs_stock])
             ro = d_ours.site_xmat[gs_ours].reshape(3, 3).T @ (d_ours.site(f"S_{finger}tip").xpos - d_ours.site_xpos[gs_ours])
             worst = max(worst, float(np.linalg.norm(rs - ro)))
-    return {"fingertip_max_err": worst, "joint_ranges_equal": bool(ranges_equal)}
+    return {"fingertip_max_err": worst, "joint_ranges_equal": bool(ranges_equal),
+            "joint_dynamics_unequal": dynamics_unequal}
 
 
 def check(target: str, configurations: int = 50) -> dict:
@@ -97,5 +110,6 @@ def check(target: str, configurations: int = 50) -> dict:
         "alpha0_fingertip_max_err_mm": alpha0_fingertip_error(target, configurations) * 1000.0,
         "alpha1_fingertip_max_err_mm": alpha1["fingertip_max_err"] * 1000.0,
         "alpha1_joint_ranges_equal": alpha1["joint_ranges_equal"],
+        "alpha1_joint_dynamics_unequal": alpha1["joint_dynamics_unequal"],
         "configurations": configurations,
     }

@@ -81,6 +81,7 @@ _FIELDS = {
     ("geom", "radius"): ("geom_size", (0,)), ("geom", "size_half"): ("geom_size", (1,)),
     ("geom", "alpha"): ("geom_rgba", (3,)), ("site", "pos"): ("site_pos", None), ("joint", "range"): ("jnt_range", None),
     ("actuator", "ctrlrange"): ("actuator_ctrlrange", None), ("equality", "polycoef0"): ("eq_data", (0,)),
+    ("joint", "solreflimit"): ("jnt_solref", None), ("joint", "solimplimit"): ("jnt_solimp", (0, 1, 2)),
 }
 
 

@@ -132,7 +132,7 @@ def gripper_pick(task, descend: float = 0.1, open_steps: int = 10, close_steps: 
     (m) with the grip open, then held while the grip closes, then moved by the
     object's offset to the goal and held there. What the α = 1 start allows with
     no learning at all: the jaws start across the object, above it.
-    Returns the episode's success and the object's distance to the goal (m).
+    Returns the episode's success and the object's distance (m) and turn (degrees) from the goal.
     """
     env = task.env  # HerdDexYCB (the stock adapter keeps it as env too)
     task.reset_to_state(env.demo_state(0))
@@ -151,5 +151,10 @@ def gripper_pick(task, descend: float = 0.1, open_steps: int = 10, close_steps: 
             _, _, terminated, truncated, info = task.step(action)
             if terminated or truncated:
                 break
-    distance = float(np.linalg.norm(data.qpos[env._object_qpos][:3] - env.goal_pos))
-    return {"success": bool(info.get("success", False)), "goal_distance_m": round(distance, 4)}
+    from herd_robosuite.tasks.dexycb_env import quat_angle
+
+    pose = data.qpos[env._object_qpos]
+    distance = float(np.linalg.norm(pose[:3] - env.goal_pos))
+    angle = float(np.rad2deg(quat_angle(pose[3:], env.goal_quat)))
+    return {"success": bool(info.get("success", False)), "goal_distance_m": round(distance, 4),
+            "goal_angle_deg": round(angle, 1)}

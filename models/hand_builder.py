@@ -14,7 +14,7 @@ import numpy as np
 from lxml import etree
 
 from herd_robosuite.models import adroit
-from herd_robosuite.models.morph import CONTACT_SOLIMP, CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, Key, coupling_offset, hand_base, sync_specs
+from herd_robosuite.models.morph import CONTACT_SOLIMP, CONTYPE_OFF, CONTYPE_ON, PAIR_MARGIN, SYNC_LIMIT, Key, coupling_offset, hand_base, sync_specs
 from herd_robosuite.models.space import ParameterSpace
 
 HAND_RGBA = (0.9, 0.7, 0.5, 1.0)
@@ -114,7 +114,8 @@ def superset_xml(space: ParameterSpace) -> etree._Element:
                               ref=repr(float(sync["frozen"])), damping=repr(float(sync.get("damping", 0.1))),
                               armature=repr(float(sync.get("armature", 0.001))),
                               frictionloss=repr(float(sync.get("frictionloss", 0.0))),
-                              solreflimit="0.004 1", solimplimit="0.9999 0.9999 0.001")
+                              solreflimit=_fmt(SYNC_LIMIT["frozen"]["solreflimit"]),
+                              solimplimit=_fmt(SYNC_LIMIT["frozen"]["solimplimit"]))  # then morph's
         host.insert(_first_joint_index(host), joint)
     # Stock gripper finger geoms (collision boxes, grown from nothing) and visuals (faded in).
     for finger, spec in space.fingers.items():
@@ -285,7 +286,7 @@ def apply_to_xml(root: etree._Element, values: dict[Key, np.ndarray]) -> None:
             polycoef = [float(v) for v in el.get("polycoef").split()]
             polycoef[0] = float(value[0])
             el.set("polycoef", _fmt(polycoef))
-        elif fld in ("pos", "quat", "range", "ctrlrange", "margin"):
+        elif fld in ("pos", "quat", "range", "ctrlrange", "margin", "solreflimit", "solimplimit"):
             el.set(fld, _fmt(value))
         else:
             raise KeyError(f"unknown field {fld!r} for {kind} {name!r}")

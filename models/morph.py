@@ -52,7 +52,9 @@ CONTYPE_OFF = 1 << 30
 #      that bound its type.
 #   3: the robot's world has no air (models/robots.py HerdRobot.reset): the drag on a
 #      finger carrying the stock finger's inertia diverged under Euler.
-MORPH_VERSION = 3
+#   4: a synchronised joint's limits soften as its range opens, to the stock gripper's
+#      (SYNC_LIMIT below): at alpha = 1 they were still the firm limits of the frozen joint.
+MORPH_VERSION = 4
 # A geom collides while its thickness (its smallest half-size that bounds it: a capsule's
 # radius, a cylinder's radius or half-height, a box's smallest half-side) is at least
 # CONTACT_MIN_SIZE: a shrinking finger would otherwise poke objects with a massless needle.
@@ -76,6 +78,15 @@ PAIR_OFF_MARGIN = -1.0  # margin of a pair switched off: contact only past 1 m o
 CONFINEMENT_FREE = np.array([1.5, 1.5, 1.5, np.pi - 1e-3, np.pi - 1e-3, np.pi - 1e-3])
 
 Key = tuple[str, str, str]
+
+# Limit softness (solreflimit, solimplimit's dmin dmax width) of a synchronised joint, from
+# frozen to open with the same progress as its range. Frozen, its range is 1e-6 wide and must
+# hold under a grasp's load: firm. Open, it is the stock gripper's joint, which keeps MuJoCo's
+# default softness (robosuite's grippers set none): the stock Jaco's distal links bend back
+# past their limits under a grasp's load and wrap the object with tip, pad and link, a grasp
+# that firm limits, still in place at alpha = 1 before robots version 4, did not allow.
+SYNC_LIMIT = {"frozen": {"solreflimit": (0.004, 1.0), "solimplimit": (0.9999, 0.9999, 0.001)},
+              "stock": {"solreflimit": (0.02, 1.0), "solimplimit": (0.9, 0.95, 0.001)}}
 
 
 
@@ -258,6 +269,11 @@ def _record(space: ParameterSpace) -> _Recorder:
         rec.lerp(("joint", joint, "range"), src, tgt, is_range=True)
         rec.lerp(("actuator", f"A_{joint}", "ctrlrange"), ctrl_src, ctrl_tgt, is_range=True)
 
+    def sync_limits(joint):
+        """A synchronised joint's limits soften from the frozen joint's to the stock's (SYNC_LIMIT)."""
+        for fld in ("solreflimit", "solimplimit"):
+            rec.lerp(("joint", joint, fld), SYNC_LIMIT["frozen"][fld], SYNC_LIMIT["stock"][fld])
+
     def inertial(body, source, target, t1=1.0):
         """Inertial from ``source`` toward ``target``, reaching the point ``t1`` of the way at alpha_i = 1."""
         reach = lambda a, b: np.asarray(a, float) + (np.asarray(b, float) - np.asarray(a, float)) * t1
@@ -292,11 +308,13 @@ def _record(space: ParameterSpace) -> _Recorder:
             for joint, src, tgt in zip(spec["joints"], spec["source"], spec["target"]):
                 if joint in syncs:
                     ranges(joint, src, tgt, [syncs[joint]["frozen"]] * 2, syncs[joint]["ctrlrange"])
+                    sync_limits(joint)
                 else:
                     ranges(joint, src, tgt, base.ctrlrange[f"A_{joint}"], [tgt[0], tgt[0]])
             for joint in spec.get("grows", []):
                 sync = syncs[joint]
                 rec.lerp(("joint", joint, "range"), [sync["frozen"]] * 2, sync["range"], is_range=True)
+                sync_limits(joint)
                 if "ctrlrange" in sync:
                     rec.lerp(("actuator", f"A_{joint}", "ctrlrange"), [sync["frozen"]] * 2, sync["ctrlrange"], is_range=True)
                 finger = space.fingers[sync["finger"]]

@@ -115,6 +115,7 @@ def test_the_robots_version_names_the_folders_after_the_first():
     assert name(1) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-cap2400k-seed0"
     assert name(2) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-cap2400k-seed0"
     assert name(3) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-noair-cap2400k-seed0"
+    assert name(4) == "sawyer-linear-default-l2-on-alpha-held-r0.03-restore3-fade-noair-softlim-cap2400k-seed0"
 
 
 def test_the_exploration_scale_names_the_folders_of_carried_policies():
@@ -250,20 +251,23 @@ def test_the_committed_table_lists_all_eight_cells():
     assert cells == {(f"| {t}", m) for t in bench_evolution.TARGETS for m in bench_evolution.METHODS}
 
 
-def test_each_row_on_todays_robots_is_reproduced_by_its_bench_command():
-    """A row's ``bench`` field, parsed again, gives its ``herd evolve`` command and its run folder."""
+def test_each_row_on_the_newest_robots_is_reproduced_by_its_bench_command():
+    """A row's ``bench`` field, parsed again, gives its ``herd evolve`` command and its run folder (rows of
+    older scripts spelled their commands otherwise)."""
     import shlex
 
     from herd_robosuite.models.morph import MORPH_VERSION
 
-    rows = [r for r in json.loads((bench_evolution.RESULTS / "evolution.json").read_text())
-            if bench_evolution._morph_version(r) == MORPH_VERSION]
-    assert rows
+    rows = json.loads((bench_evolution.RESULTS / "evolution.json").read_text())
+    newest = max(map(bench_evolution._morph_version, rows))
+    assert newest in (MORPH_VERSION, MORPH_VERSION - 1)  # today's robots, or the last before them
+    rows = [r for r in rows if bench_evolution._morph_version(r) == newest]
     for row in rows:
         args = bench_evolution.build_parser().parse_args(shlex.split(row["bench"])[2:])
         cell = next(c for c in map(bench_evolution.parse_cell, args.cell) if c[:2] == (row["target"], row["method"]))
         config = bench_evolution.cell_config(args, *cell, row["seed"])
         assert bench_evolution.row_command(args, config, row["continues"]) == row["command"]
-        assert bench_evolution.run_folder_name(config, args.max_steps) == bench_evolution.row_folder(row).name
+        assert (bench_evolution.run_folder_name(config, args.max_steps, morph_version=newest)
+                == bench_evolution.row_folder(row).name)
         assert bench_evolution.same_cell(row, dict(row, steps=1, wall_s=1.0))  # results differ, settings do not
         assert not bench_evolution.same_cell(row, dict(row, min_steps=[[0.001, 0]]))

@@ -1,4 +1,4 @@
-"""alpha = 0 is Adroit's hand and alpha = 1 is robosuite's stock gripper (kinematics)."""
+"""alpha = 0 is Adroit's hand and alpha = 1 is robosuite's stock gripper (kinematics, joint dynamics)."""
 import pytest
 
 from herd_robosuite.checks import alpha0_fingertip_error, alpha1_gripper_match
@@ -14,3 +14,4 @@ def test_alpha1_is_stock_gripper(target):
     result = alpha1_gripper_match(target, stroke_samples=50)
     assert result["fingertip_max_err"] <= 2e-3
     assert result["joint_ranges_equal"]
+    assert result["joint_dynamics_unequal"] == []

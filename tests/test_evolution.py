@@ -14,7 +14,7 @@ from herd_robosuite.models.space import load_space
 FIELDS = ["body_pos", "body_quat", "body_mass", "body_inertia", "body_ipos", "body_iquat", "geom_size", "geom_pos",
           "geom_quat", "geom_rbound", "geom_aabb", "geom_rgba", "geom_contype", "geom_conaffinity", "jnt_range",
           "actuator_ctrlrange", "site_pos", "body_subtreemass", "dof_invweight0", "body_invweight0",
-          "tendon_length0", "actuator_acc0", "body_gravcomp", "eq_active0", "qpos0", "pair_margin", "geom_solimp", "pair_solimp",
+          "tendon_length0", "actuator_acc0", "body_gravcomp", "eq_active0", "qpos0", "pair_margin", "geom_solimp", "pair_solimp", "jnt_solref", "jnt_solimp",
           "bvh_nodeid", "bvh_child", "bvh_depth", "bvh_aabb", "body_contype", "body_conaffinity"]
 
 
