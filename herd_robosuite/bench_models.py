@@ -145,12 +145,18 @@ def run(quick: bool = False) -> dict:
         result[f"step_ratio_{target}"] = rates["ratio"]
         stock.close()
         herd.close()
+    result.update(stability(quick))
+    result["quick"] = quick
+    return result
+
+
+def stability(quick: bool = False) -> dict:
+    """The stability sweep of both targets (no timing: its figures hold on a busy machine too)."""
+    from herd_robosuite.models.morph import MORPH_VERSION
+
     # One process per target: the sweeps are independent and each takes minutes.
     with ProcessPoolExecutor(len(TARGETS), mp_context=multiprocessing.get_context("spawn"),
                              initializer=mujoco_warnings_to_stderr) as pool:
         sweeps = pool.map(stability_sweep, TARGETS, [10 if quick else 200] * len(TARGETS), [50 if quick else 200] * len(TARGETS))
     failures = [f for sweep in sweeps for f in sweep]
-    result["stability_sweep_failures"] = len(failures)
-    result["stability_failures"] = failures
-    result["quick"] = quick
-    return result
+    return {"stability_sweep_failures": len(failures), "stability_failures": failures, "morph_version": MORPH_VERSION}

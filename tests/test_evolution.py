@@ -177,8 +177,8 @@ def test_random_alphas_simulate(target):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="on robots v3: Sawyer 3 of 235 diverge, Jaco 34 of 235 sink 5-43 mm into the "
-                   "table, 33 of them with the stock finger's distal boxes (README, Measured)")
+@pytest.mark.xfail(strict=True, reason="on robots v4: Sawyer 1 of 235 diverges, Jaco 32 of 235 sink 5-45 mm into the "
+                   "table, 31 of them with the stock finger's distal boxes (README, Measured)")
 @pytest.mark.parametrize("target", ["sawyer", "jaco"])
 def test_full_stability_sweep(target):
     """Every parameter group on a 5-point grid and 200 random alphas, 200 random-action steps each."""
