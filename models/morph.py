@@ -12,7 +12,8 @@ What each parameter kind drives (names are the hand's, before robosuite prefixes
   position, 3-D) and the capsule spanning it (its half-length, centre, axis);
   a segment that hosts a synchronised joint also turns to the stock mounting.
 - ``joint_range``: joint ranges and the range of each joint's position servo;
-  ``grows`` lists synchronised joints that open up with the same progress.
+  ``grows`` lists synchronised joints that open up with the same progress. A
+  synchronised joint's limits soften with its range (``SYNC_LIMIT``).
 - ``shape``: capsule radii shrink, the stock gripper finger's collision boxes
   grow from nothing, masses and inertias move to the stock finger's, visuals
   cross-fade; a ``vanish`` finger also freezes its joints and stops colliding.
