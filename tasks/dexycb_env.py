@@ -642,15 +642,12 @@ class HerdDexYCB(ManipulationEnv):
         if not isinstance(state, DemoState):
             state = self.demo_state(int(state))
         arm, hand = self.map_state(state)
+        self._reset_with_arm(arm)
         if hand is not None and state.frame > 0 and 0.0 < self.grasp_progress < 1.0 and self.grasp_closing(state.frame) > 0:
-            arm, hand = self._out_of_object(state, arm, hand)
-        robot = self.robots[0]
-        start = robot.init_qpos
-        robot.init_qpos = arm  # the reset puts the arm there, loads its controller there and anchors the confinement
-        try:
-            self.reset()
-        finally:
-            robot.init_qpos = start
+            # Judged on the reset's joints (the gripper's, the confinement's), not on where the last episode left them.
+            backed_arm, hand = self._out_of_object(state, arm, hand)
+            if backed_arm is not arm:
+                self._reset_with_arm(backed_arm)
         model, data = self.sim.model._model, self.sim.data._data
         if hand is not None:
             data.qpos[self._hand_qpos] = hand
@@ -665,9 +662,19 @@ class HerdDexYCB(ManipulationEnv):
         # The reset above updated the arm's controllers (Jacobian, mass matrix) before the hand and the
         # object were placed, with them where the last episode left them; their first step would use
         # those, so an episode would depend, in its last bits, on the one before it on the same env.
-        for controller in robot.composite_controller.part_controllers.values():
+        for controller in self.robots[0].composite_controller.part_controllers.values():
             controller.update(force=True)
         return self._get_observations(force_update=True)
+
+    def _reset_with_arm(self, arm: np.ndarray) -> None:
+        """``reset()`` with the arm at ``arm``: the reset loads its controller there and anchors the confinement."""
+        robot = self.robots[0]
+        start = robot.init_qpos
+        robot.init_qpos = arm
+        try:
+            self.reset()
+        finally:
+            robot.init_qpos = start
 
     def _penetration(self, state: DemoState, arm: np.ndarray, hand: np.ndarray) -> float:
         """How deep (m) the robot in this pose is in the state's object (kinematics and collision only)."""

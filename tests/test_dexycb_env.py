@@ -70,11 +70,14 @@ def test_reset_to_demo_state_puts_the_simulator_there(hand_env):
         env.reset_to_state(DemoState(np.zeros(5), state.object_pos, state.object_quat_wxyz))
 
 
-def test_an_episode_from_a_demo_state_does_not_depend_on_the_one_before():
+@pytest.mark.parametrize("alpha, frame", [(0.8, 0), (0.5, 60)])
+def test_an_episode_from_a_demo_state_does_not_depend_on_the_one_before(alpha, frame):
     """The first step after ``reset_to_state`` is the same on a used env as on a fresh one, bit for bit, so
-    a sampler worker's results do not depend on which episodes it ran before (nor a resumed run on that)."""
+    a sampler worker's results do not depend on which episodes it ran before (nor a resumed run on that).
+    Frame 60 at alpha 0.5 starts inside the object and is backed off it, which must be judged with the
+    gripper's and the confinement's joints where the reset puts them, not where the last episode left them."""
     def first_step(history: bool) -> np.ndarray:
-        env = make_env("HerdDexYCB", "sawyer", 0.8, scene=SCENE)
+        env = make_env("HerdDexYCB", "sawyer", alpha, scene=SCENE)
         try:
             low, high = env.action_spec
             if history:
@@ -82,7 +85,7 @@ def test_an_episode_from_a_demo_state_does_not_depend_on_the_one_before():
                 rng = np.random.default_rng(0)
                 for _ in range(30):
                     env.step(rng.uniform(low, high))
-            env.reset_to_state(0)
+            env.reset_to_state(frame)
             env.step(0.3 * high)
             data = env.sim.data._data
             return np.concatenate([data.qpos, data.qvel])
