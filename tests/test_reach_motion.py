@@ -1,6 +1,7 @@
 """Human-like target motion and the residual action mode: paths, and a policy that adds to the reference."""
 import herd_robosuite  # noqa: F401  (first: it picks MuJoCo's offscreen GL before mujoco is imported)
 import numpy as np
+import torch
 import pytest
 
 from herd_robosuite.reach.policy_io import ReachPolicy
@@ -55,4 +56,36 @@ def test_a_residual_policy_runs_as_a_velocity_policy_on_reference_plus_residual(
     obs, _ = env.reset(seed=0)
     own, _ = policy.policy.predict(policy.normalize(obs), deterministic=True)
     np.testing.assert_allclose(policy.act(obs), np.clip(env.reference() + own, -1, 1), atol=1e-6)
+    env.close()
+
+
+@pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
+def test_a_residual_policy_starts_as_the_reference(algo):
+    """Every algorithm's residual policy starts with zero mean action: the physical reference itself."""
+    from herd_robosuite.reach.algorithms import ALGORITHMS
+    from herd_robosuite.reach.training import start_at_the_reference
+
+    env = ReachEnv(robot="arm5", task="motion", action_mode="residual",
+                   observation=ObservationConfig(reference_action=True))
+    model = ALGORITHMS[algo]("MlpPolicy", env, seed=0, device="cpu")
+    observations = np.random.default_rng(0).normal(size=(16,) + env.observation_space.shape).astype(np.float32)
+    assert np.abs(model.predict(observations, deterministic=True)[0]).max() > 1e-4  # the library's start is not zero
+    start_at_the_reference(model)
+    np.testing.assert_array_equal(model.predict(observations, deterministic=True)[0], 0.0)
+    if algo == "td3":  # its target actor, which the critic's targets read, starts there too
+        np.testing.assert_array_equal(model.actor_target(torch.as_tensor(observations)).detach().numpy(), 0.0)
+    env.close()
+
+
+def test_a_residual_run_keeps_its_start_for_selection(tmp_path):
+    cfg = TrainConfig(robot="arm5", task="motion", action_mode="residual", total_steps=256, n_steps=64,
+                      observation=ObservationConfig(reference_action=True), out_dir=str(tmp_path / "res"),
+                      checkpoint_every=10_000, progress=False)
+    train(cfg)
+    start = ReachPolicy(tmp_path / "res" / "checkpoints" / "step_000000000.safetensors")
+    env = start.make_env()
+    obs, _ = env.reset(seed=1)
+    for _ in range(20):  # the step-0 policy is the reference: the arm moves exactly as the reference drives it
+        np.testing.assert_allclose(start.act(obs), np.clip(env.reference(), -1, 1), atol=1e-6)  # float32 sums
+        obs, *_ = env.step(start.act(obs))
     env.close()

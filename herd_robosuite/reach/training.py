@@ -181,6 +181,28 @@ class _ProgressAndCheckpoints(BaseCallback):
             self.bar.close()
 
 
+def start_at_the_reference(model) -> None:
+    """Make a residual policy's mean action zero everywhere, so that it starts as the physical reference.
+
+    Stable-Baselines3 initialises the last layer of the mean small but random (PPO's orthogonal
+    gain 0.01), which adds noise to a reference that already tracks well: on human motion the
+    best checkpoint of such runs came early, and still trailed the reference. Starting at zero,
+    as residual reinforcement learning does, makes every departure from the reference one that
+    training chose. The run also keeps this starting point as its step-0 checkpoint, so that
+    selection can find that training did not help.
+    """
+    policy = model.policy
+    if hasattr(policy, "action_net"):  # PPO, A2C, TRPO: the Gaussian's mean
+        last = policy.action_net
+    else:  # SAC (mu is the mean's layer), TD3 and DDPG (mu ends in a tanh)
+        last = [m for m in policy.actor.mu.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        last.weight.zero_()
+        last.bias.zero_()
+    if hasattr(policy, "actor_target"):
+        policy.actor_target.load_state_dict(policy.actor.state_dict())
+
+
 def train(cfg: TrainConfig) -> dict:
     """Train one policy; writes ``policy.safetensors`` and ``summary.json`` under ``cfg.out_dir``."""
     algo = check_algo(cfg.algo)
@@ -219,6 +241,8 @@ def train(cfg: TrainConfig) -> dict:
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=cfg.seed, verbose=0, device="cpu", **params)
     if cfg.init_policy:
         _copy_experience(model, venv, cfg.init_policy, algo, cfg)
+    elif cfg.action_mode == "residual":
+        start_at_the_reference(model)
     model.set_logger(configure(str(out / "logs"), ["csv", "tensorboard"]))
 
     meta = {
@@ -234,6 +258,8 @@ def train(cfg: TrainConfig) -> dict:
         return save_policy(out / rel_path, model.policy, dict(meta, **(extra or {}), steps=model.num_timesteps),
                            venv.obs_rms.mean, venv.obs_rms.var)
 
+    if cfg.action_mode == "residual" and not cfg.init_policy:
+        save(Path("checkpoints") / f"step_{0:09d}.safetensors")  # the reference itself: a candidate for selection
     max_seconds = None if cfg.max_minutes is None else 60.0 * cfg.max_minutes
     callback = _ProgressAndCheckpoints(cfg.total_steps, cfg.checkpoint_every, save, cfg.progress, max_seconds)
     learn_start = time.perf_counter()
