@@ -696,7 +696,8 @@ class HerdDexYCB(ManipulationEnv):
         together they can start centimetres inside the object, which the first step
         would then throw. Backing the palm straight away from the object, by bisection,
         starts the robot on it instead; the hand's and the gripper's own frames
-        (alpha 0 and 1) are never moved.
+        (alpha 0 and 1) are never moved. A pose that needs no back-off is returned as the
+        same arrays, which is how ``reset_to_state`` tells that it need not reset again.
         """
         if self._penetration(state, arm, hand) <= tolerance:
             return arm, hand

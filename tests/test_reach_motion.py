@@ -1,8 +1,8 @@
 """Human-like target motion and the residual action mode: paths, and a policy that adds to the reference."""
 import herd_robosuite  # noqa: F401  (first: it picks MuJoCo's offscreen GL before mujoco is imported)
 import numpy as np
-import torch
 import pytest
+import torch
 
 from herd_robosuite.reach.policy_io import ReachPolicy
 from herd_robosuite.reach.training import TrainConfig, train
@@ -86,6 +86,7 @@ def test_a_residual_run_keeps_its_start_for_selection(tmp_path):
     env = start.make_env()
     obs, _ = env.reset(seed=1)
     for _ in range(20):  # the step-0 policy is the reference: the arm moves exactly as the reference drives it
-        np.testing.assert_allclose(start.act(obs), np.clip(env.reference(), -1, 1), atol=1e-6)  # float32 sums
-        obs, *_ = env.step(start.act(obs))
+        action = start.act(obs)
+        np.testing.assert_allclose(action, np.clip(env.reference(), -1, 1), atol=1e-6)  # float32 sums
+        obs, *_ = env.step(action)
     env.close()

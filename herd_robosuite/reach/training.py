@@ -169,7 +169,7 @@ class _ProgressAndCheckpoints(BaseCallback):
         if self.bar is not None:
             self.bar.update(self.training_env.num_envs)
         if self.num_timesteps >= self.next_checkpoint:
-            self.save(Path("checkpoints") / f"step_{self.num_timesteps:09d}.safetensors")
+            self.save(checkpoint_path(self.num_timesteps))
             self.next_checkpoint += self.every
         if self.deadline is not None and time.perf_counter() > self.deadline:
             self.stopped_by_time = True
@@ -179,6 +179,11 @@ class _ProgressAndCheckpoints(BaseCallback):
     def _on_training_end(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+def checkpoint_path(steps: int) -> Path:
+    """A run's checkpoint after ``steps`` environment steps, relative to its folder (``herd reach select`` reads them)."""
+    return Path("checkpoints") / f"step_{steps:09d}.safetensors"
 
 
 def start_at_the_reference(model) -> None:
@@ -239,9 +244,10 @@ def train(cfg: TrainConfig) -> dict:
     if isinstance(initial_lr, (int, float)):
         numeric_params["learning_rate"] = initial_lr
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=cfg.seed, verbose=0, device="cpu", **params)
+    from_reference = cfg.action_mode == "residual" and not cfg.init_policy
     if cfg.init_policy:
         _copy_experience(model, venv, cfg.init_policy, algo, cfg)
-    elif cfg.action_mode == "residual":
+    elif from_reference:
         start_at_the_reference(model)
     model.set_logger(configure(str(out / "logs"), ["csv", "tensorboard"]))
 
@@ -258,8 +264,8 @@ def train(cfg: TrainConfig) -> dict:
         return save_policy(out / rel_path, model.policy, dict(meta, **(extra or {}), steps=model.num_timesteps),
                            venv.obs_rms.mean, venv.obs_rms.var)
 
-    if cfg.action_mode == "residual" and not cfg.init_policy:
-        save(Path("checkpoints") / f"step_{0:09d}.safetensors")  # the reference itself: a candidate for selection
+    if from_reference:
+        save(checkpoint_path(0))  # the reference itself: a candidate for selection
     max_seconds = None if cfg.max_minutes is None else 60.0 * cfg.max_minutes
     callback = _ProgressAndCheckpoints(cfg.total_steps, cfg.checkpoint_every, save, cfg.progress, max_seconds)
     learn_start = time.perf_counter()
