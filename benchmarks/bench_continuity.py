@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.evolution import make_env, set_alpha
+from herd_robosuite.evolution.manager import make_env, set_alpha
 from herd_robosuite.learning.hand_task import HandTaskFactory
 from herd_robosuite.models.space import TARGETS
-from herd_robosuite.handscene import pose_matrix
+from herd_robosuite.demos.handscene import pose_matrix
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, _quat_wxyz, quat_angle
 

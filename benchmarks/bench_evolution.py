@@ -54,7 +54,7 @@ def cell_name(target: str, method: str, jacobian: str | None, preset: str, seed:
     scale other than 1 (``std0.5``), a ``deps`` Jacobian on the mean action under the sampled gate
     (``jac-mean``), one robot per parameter for it (``jac-coord``) and the step control's smallest step
     (``minstep0.00375``), none of them in older names."""
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     on_alpha = gate_robots == "alpha" and method not in STARTS_AT_GOAL
     mean_jacobian = method == "deps" and jacobian_actions == "mean" and gate != "mean"  # gate-mean implies it
@@ -191,13 +191,13 @@ def _alpha_cell(run_dir: Path) -> str:
 
 
 def _range_cell(row: dict) -> str:
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     return "n/a" if row["method"] in STARTS_AT_GOAL else f"{_sample_range(row):g}"
 
 
 def _restore_cell(row: dict) -> str:
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     if row["method"] in STARTS_AT_GOAL:
         return "n/a"
@@ -260,7 +260,7 @@ def _min_step(row: dict) -> float | None:
 
 
 def _step_cell(row: dict) -> str:
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     if row["method"] in STARTS_AT_GOAL:
         return "n/a"
@@ -281,7 +281,7 @@ def _robots_cell(row: dict) -> str:
 
 def _gate_robots(row: dict) -> str:
     """Where a path method's row judged its policy (rows before the setting: the neighbourhood)."""
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     if row["method"] in STARTS_AT_GOAL:
         return ""
@@ -291,7 +291,7 @@ def _gate_robots(row: dict) -> str:
 def _collapse_patience(row: dict) -> int:
     """A path method's ``collapse_patience`` (rows before the setting: 0, never); 0 for the methods that
     start at the goal, where it never acts."""
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     return 0 if row["method"] in STARTS_AT_GOAL else row.get("collapse_patience") or 0
 
@@ -319,7 +319,7 @@ def cell_row(rows: list[dict], target: str, method: str, seed: int = 0) -> dict 
     """The finished row that stands for a (target, method) cell: the cheapest that reached success on the
     target robot, else the one on the newest robots, and of those the one that spent the most steps (a
     continuation holds its capped run). None where the cell has no finished row."""
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
 
     mine = [r for r in rows if (r["target"], r["method"], r["seed"]) == (target, method, seed)]
     if not mine:
@@ -332,7 +332,7 @@ def cell_row(rows: list[dict], target: str, method: str, seed: int = 0) -> dict 
 
 def cell_lines(rows: list[dict], seed: int = 0) -> list[str]:
     """The table of the eight (target, method) cells at one seed, one finished row each (:func:`cell_row`)."""
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
 
     lines = [f"## The eight cells, seed {seed}", "",
              f"Each cell's run that reached success >= {EvolveConfig.goal_success:g} on the alpha = 1 robot with the fewest steps, else "
@@ -405,7 +405,7 @@ def in_progress() -> list[dict]:
     """Runs under ``evolution_runs/`` that have not finished, as their checkpoints stand."""
     import numpy as np
 
-    from herd_robosuite.learning.evolve import timing_fractions
+    from herd_robosuite.evolution.evolve import timing_fractions
     from herd_robosuite.learning.serialization import read_tensors
 
     out = []
@@ -470,7 +470,7 @@ def linear_twin_key(config: dict, morph_versions: list, min_step: float | None =
     """What a deps run and its straight-line twin share: every path setting but the path search's,
     the restore's patience, the robots' versions given (:func:`against_linear` gives the first), and
     the step control and exploration scale they started with (None: the config's)."""
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
 
     shared = {k: config.get(k) for k in EvolveConfig.PATH_KEYS if k not in DEPS_ONLY}
     shared["collapse_patience"] = config.get("collapse_patience", 0)
@@ -525,7 +525,7 @@ def plot_paths() -> list[Path]:
     with where its checkpoint stands now (x)."""
     import numpy as np
 
-    from herd_robosuite.learning.evolve_figures import plot_runs
+    from herd_robosuite.evolution.figures import plot_runs
     from herd_robosuite.learning.serialization import read_tensors
 
     written = []
@@ -544,7 +544,7 @@ def report() -> None:
     """Write the unfinished runs to ``evolution_in_progress.json``, each deps run against its linear twin
     (:func:`against_linear`) to ``evolution_against_linear.json``, both under the table in ``evolution.md``,
     and redraw the unfinished runs' figures (a killed run's are the last it drew)."""
-    from herd_robosuite.learning.evolve import draw_figures, render_run
+    from herd_robosuite.evolution.evolve import draw_figures, render_run
 
     rows = in_progress()
     for r in rows:
@@ -600,7 +600,7 @@ def earlier_forms(config, accept_morph_change: bool = False, continues: str | No
     the robots (older ones only with ``accept_morph_change``), with the restore and without it (continued
     only where the restore would not have acted). Only when a run to continue is named (``continues``):
     the cell with fixed steps, with random Jacobian draws or under that run's exploration scale."""
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
     from herd_robosuite.models.morph import MORPH_VERSION
 
     restores = config.collapse_patience and config.method not in STARTS_AT_GOAL
@@ -627,7 +627,7 @@ def earlier_forms(config, accept_morph_change: bool = False, continues: str | No
 def row_command(args: argparse.Namespace, config, continues: str | None) -> str:
     """The ``herd evolve`` command that reproduces a row: every path setting spelled out where defaults have
     changed over the table's life (a row must not change meaning when a default does)."""
-    from herd_robosuite.learning.evolve import STARTS_AT_GOAL
+    from herd_robosuite.evolution.evolve import STARTS_AT_GOAL
 
     method = config.method
     words = [f"herd evolve --target {config.target} --method {method} --preset {config.preset} --seed {config.seed}",
@@ -673,7 +673,7 @@ def same_cell(a: dict, b: dict) -> bool:
 
 def build_parser() -> argparse.ArgumentParser:
     """The script's arguments (a row's ``bench`` field is a command line of them)."""
-    from herd_robosuite.learning.evolve import GATE_ROBOTS
+    from herd_robosuite.evolution.evolve import GATE_ROBOTS
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cell", action="append", help="TARGET:METHOD[:JACOBIAN] (repeatable)")
@@ -722,7 +722,7 @@ def build_parser() -> argparse.ArgumentParser:
 def cell_config(args: argparse.Namespace, target: str, method: str, jacobian: str | None, seed: int):
     """The ``herd evolve`` settings of one cell and seed under the script's arguments (the run folder is set
     later, from them)."""
-    from herd_robosuite.learning.evolve import config_from_preset
+    from herd_robosuite.evolution.evolve import config_from_preset
 
     return config_from_preset(args.preset, target=target, method=method, seed=seed, jacobian=jacobian,
                               step_metric=args.step_metric, gate=args.gate, max_steps=args.max_steps,
@@ -735,7 +735,7 @@ def cell_config(args: argparse.Namespace, target: str, method: str, jacobian: st
 
 
 def main() -> int:
-    from herd_robosuite.learning.evolve import evolve, render_run
+    from herd_robosuite.evolution.evolve import evolve, render_run
 
     parser = build_parser()
     args = parser.parse_args()

@@ -17,7 +17,7 @@ import argparse
 import json
 from pathlib import Path
 
-from herd_robosuite.expert import evaluate, expert_dir
+from herd_robosuite.learning.expert import evaluate, expert_dir
 from herd_robosuite.learning.logging_utils import read_csv
 from herd_robosuite.models.space import TARGETS
 

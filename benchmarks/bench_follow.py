@@ -38,7 +38,7 @@ def shared_mocap() -> Path:
 
 
 def paths_for(policy, n_paths: int) -> dict[str, list[np.ndarray]]:
-    from herd_robosuite import mocap
+    from herd_robosuite.reach import mocap
     from herd_robosuite.tasks.reach import goals
 
     arm = policy.make_env().arm

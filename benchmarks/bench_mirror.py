@@ -27,10 +27,10 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def one_scene(name: str, work: Path) -> dict:
-    from herd_robosuite.bench_tasks import replay_demo
-    from herd_robosuite.dexycb.mirror import write_mirrored_sequence
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.state_trajectory import load_state_trajectory
+    from herd_robosuite.bench.tasks import replay_demo
+    from herd_robosuite.demos.dexycb.mirror import write_mirrored_sequence
+    from herd_robosuite.evolution.manager import make_env
+    from herd_robosuite.demos.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.scenes import get_scene
 
     scene = get_scene(name)

@@ -9,8 +9,8 @@ import argparse
 import json
 from pathlib import Path
 
-from herd_robosuite.bench_models import run, stability
-from herd_robosuite._quiet import mujoco_warnings_to_stderr
+from herd_robosuite.bench.models import run, stability
+from herd_robosuite.utils.quiet import mujoco_warnings_to_stderr
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__)

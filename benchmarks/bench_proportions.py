@@ -2,7 +2,7 @@
 
     python benchmarks/bench_proportions.py [--scenes 008_pudding_box_synthetic ...] [--hands long_fingers ...]
 
-For each scene and each hand of ``herd_robosuite.dexycb.proportions.PROPORTIONS``,
+For each scene and each hand of ``herd_robosuite.demos.dexycb.proportions.PROPORTIONS``,
 ``write_rescaled_sequence`` writes the scene with every bone of the recorded hand
 scaled (0.85-1.2 per segment) into a temporary folder; ``herd retarget`` fits the
 Adroit hand to it as it is (``fitted``) and with ``--calibrate-bones`` (``calibrated``:
@@ -28,8 +28,8 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def fit_and_replay(name: str, where: str, states=None) -> dict:
-    from herd_robosuite.bench_tasks import replay_demo
-    from herd_robosuite.evolution import make_env
+    from herd_robosuite.bench.tasks import replay_demo
+    from herd_robosuite.evolution.manager import make_env
 
     env = make_env("HerdDexYCB", "sawyer", 0.0, scene=where, **({} if states is None else {"states": states}))
     try:
@@ -41,8 +41,8 @@ def fit_and_replay(name: str, where: str, states=None) -> dict:
 def one(name: str, hand: str, work: Path) -> dict:
     from dataclasses import asdict
 
-    from herd_robosuite.dexycb.proportions import PROPORTIONS, write_rescaled_sequence
-    from herd_robosuite.state_trajectory import load_state_trajectory
+    from herd_robosuite.demos.dexycb.proportions import PROPORTIONS, write_rescaled_sequence
+    from herd_robosuite.demos.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.scenes import get_scene
 
     scene = get_scene(name)
@@ -68,7 +68,7 @@ def one(name: str, hand: str, work: Path) -> dict:
 
 
 def main() -> int:
-    from herd_robosuite.dexycb.proportions import PROPORTIONS
+    from herd_robosuite.demos.dexycb.proportions import PROPORTIONS
     from herd_robosuite.learning.serialization import write_json
     from herd_robosuite.tasks.scenes import scene_names
 

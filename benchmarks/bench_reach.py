@@ -79,7 +79,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     import herd_robosuite  # noqa: F401
-    from herd_robosuite import mocap
+    from herd_robosuite.reach import mocap
     from herd_robosuite.commands.reach import shipped_policy
     from herd_robosuite.reach.evaluation import evaluate, evaluate_tracking, follow
     from herd_robosuite.reach.policy_io import ReachPolicy

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.expert import evaluate, shipped_expert
+from herd_robosuite.learning.expert import evaluate, shipped_expert
 from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.models.space import TARGETS, load_space
 from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE

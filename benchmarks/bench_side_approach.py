@@ -3,7 +3,7 @@
     python benchmarks/bench_side_approach.py
 
 ``make_demo(..., approach="side")`` writes the side grasp of ``008_pudding_box``
-(the palm-down grasp turned on its side, forearm horizontal; ``herd_robosuite.dexycb.synthetic``)
+(the palm-down grasp turned on its side, forearm horizontal; ``herd_robosuite.demos.dexycb.synthetic``)
 into a temporary folder. ``herd retarget`` fits it twice: with the forearm mount held as
 the robots hold theirs (the default in a table frame) and with ``--fit-mount``. The free
 fit's states are then placed by ``HerdDexYCB`` on each target at alpha = 0, 0.5 and 1:
@@ -39,7 +39,7 @@ def placement(folder: str, states, target: str, alpha: float) -> dict:
     import numpy as np
     from scipy.spatial.transform import Rotation
 
-    from herd_robosuite.evolution import make_env
+    from herd_robosuite.evolution.manager import make_env
     from herd_robosuite.tasks import demo_states
     from herd_robosuite.tasks.dexycb_env import tilt_of
 
@@ -63,9 +63,9 @@ def placement(folder: str, states, target: str, alpha: float) -> dict:
 
 
 def main() -> int:
-    from herd_robosuite.dexycb.synthetic import make_demo
+    from herd_robosuite.demos.dexycb.synthetic import make_demo
     from herd_robosuite.learning.serialization import write_json
-    from herd_robosuite.state_trajectory import load_state_trajectory
+    from herd_robosuite.demos.state_trajectory import load_state_trajectory
 
     with tempfile.TemporaryDirectory() as tmp:
         info = make_demo(tmp, "008_pudding_box", seed=0, approach="side", min_lift=None)

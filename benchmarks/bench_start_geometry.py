@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.evolution import make_env
+from herd_robosuite.evolution.manager import make_env
 from herd_robosuite.models.space import TARGETS
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE, quat_angle

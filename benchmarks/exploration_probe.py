@@ -19,7 +19,7 @@ for its noise, not for what it does (README, Evolution).
 With ``--jacobian N`` it also fits, as a ``deps`` run would on that robot, the
 least-squares slope of episode success against the robot parameters from N
 sampled episodes (the first 12 on the robot itself, the rest on robots drawn up
-to the run's sample range ahead, ``herd_robosuite.deps``), and prints the
+to the run's sample range ahead, ``herd_robosuite.evolution.deps``), and prints the
 parameters with the steepest falls and those the DEPS direction would hold back;
 ``--jacobian-mean`` takes the policy's mean action instead, as ``herd evolve --gate
 mean`` does. At a cliff of the straight line it says whether DEPS would have
@@ -67,7 +67,7 @@ class RunPolicy(NamedTuple):
 
 def checkpoint_policy(run_dir: Path, kept: bool) -> RunPolicy:
     """The run's current policy, or with ``kept`` the round's best-measured one, and where the run stands."""
-    from herd_robosuite.learning.evolve import CHECKPOINT
+    from herd_robosuite.evolution.evolve import CHECKPOINT
     from herd_robosuite.learning.serialization import read_tensors
     from herd_robosuite.learning.train import restore_policy
 
@@ -83,7 +83,7 @@ def checkpoint_policy(run_dir: Path, kept: bool) -> RunPolicy:
 def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str], steepest: int = 6) -> dict:
     """The parameters whose advance costs the most success, and those DEPS's direction holds back
     (its component set to 0: the slope outweighs the straight line's pull; ``deps.direction``)."""
-    from herd_robosuite import deps
+    from herd_robosuite.evolution import deps
 
     goal = np.ones_like(alpha)
     heading = deps.direction(alpha, goal, jacobian, 1.0)
@@ -97,7 +97,7 @@ def summarise_jacobian(jacobian: np.ndarray, alpha: np.ndarray, names: list[str]
 def episode_success(policy, factory, robots: np.ndarray, seed: int, workers: int, deterministic: bool) -> np.ndarray:
     """One episode per row of ``robots`` from the demonstration's initial state, as the evolution's measurements
     run; 1.0 where it succeeded."""
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
     from herd_robosuite.learning.sampler import Sampler
 
     with Sampler(factory, n_workers=workers) as sampler:
@@ -112,7 +112,7 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
     """Success on ``on_alpha`` episodes at ``alpha`` and ``n_episodes - on_alpha`` on robots drawn ahead of it
     within ``sample_range`` (``deps.neighbours``), and its least-squares Jacobian; sampled actions, or with
     ``deterministic`` the policy's mean (``herd evolve --gate mean``: success then varies with the robot alone)."""
-    from herd_robosuite import deps
+    from herd_robosuite.evolution import deps
 
     on_alpha = min(on_alpha, n_episodes)
     rng = np.random.default_rng([seed, 2])
@@ -127,7 +127,7 @@ def fit_jacobian_at(policy, factory, alpha: np.ndarray, sample_range: float, n_e
 def advanced_alone(alpha: np.ndarray, delta: float) -> tuple[np.ndarray, np.ndarray]:
     """The robots ``alpha`` with one parameter advanced by ``delta`` toward its goal (1), one row per
     parameter not yet at its goal, and the index of the parameter each row advances."""
-    from herd_robosuite import deps
+    from herd_robosuite.evolution import deps
 
     goal = np.ones_like(alpha)
     return deps.coordinate_neighbours(alpha, goal, delta), np.flatnonzero(alpha != goal)
@@ -183,7 +183,7 @@ def main() -> int:
         parser.error("--jacobian takes a number of episodes >= 0 and --sample-range a positive number")
 
     from herd_robosuite.learning.evaluation import evaluate_policy
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
     from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
     from herd_robosuite.models.space import load_space
 

@@ -34,7 +34,7 @@ import mujoco
 import numpy as np
 import robosuite
 
-from herd_robosuite.evolution import STOCK, make_env
+from herd_robosuite.evolution.manager import STOCK, make_env
 from herd_robosuite.models.space import TARGETS
 
 STAGES = ("POSITION", "POS_COLLISION", "POS_MAKE", "VELOCITY", "CONSTRAINT", "ADVANCE")

@@ -11,7 +11,7 @@ import os
 if not os.environ.get("DISPLAY"):
     os.environ.setdefault("MUJOCO_GL", "egl")
 
-from herd_robosuite._quiet import silence_robosuite  # noqa: E402
+from herd_robosuite.utils.quiet import silence_robosuite  # noqa: E402
 
 silence_robosuite()
 

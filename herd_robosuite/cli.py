@@ -10,7 +10,7 @@ import importlib
 import json
 import sys
 
-from herd_robosuite._quiet import mujoco_warnings_to_stderr
+from herd_robosuite.utils.quiet import mujoco_warnings_to_stderr
 
 # Modules that add sub-commands; each defines ``register(subparsers)``.
 COMMAND_MODULES = [

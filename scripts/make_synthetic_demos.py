@@ -5,7 +5,7 @@
     .venv/bin/python scripts/make_synthetic_demos.py --no-retarget
 
 Writes ``tasks/data/demos/<ycb_class>_synthetic/`` (see that folder's README and
-``herd_robosuite.dexycb.synthetic``): the sequence in DexYCB's layout, the true
+``herd_robosuite.demos.dexycb.synthetic``): the sequence in DexYCB's layout, the true
 states (``true_states.npz``) and, unless ``--no-retarget``, the IK result
 (``retargeted_states.npz``, the forearm mount fixed in the robots' orientation,
 ``retarget.ROBOT_MOUNT_QUAT``). Deterministic for a given seed.
@@ -33,10 +33,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     import herd_robosuite  # noqa: F401
-    from herd_robosuite.dexycb.loader import load_sequence
-    from herd_robosuite.dexycb.synthetic import make_demo, scene_name
-    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
-    from herd_robosuite.state_trajectory import load_state_trajectory
+    from herd_robosuite.demos.dexycb.loader import load_sequence
+    from herd_robosuite.demos.dexycb.synthetic import make_demo, scene_name
+    from herd_robosuite.demos.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
+    from herd_robosuite.demos.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
     from herd_robosuite.tasks.scenes import RETARGETED_STATES
 
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
                 ik_s_per_frame=round(float(np.median(e["seconds"])), 4),
             )
             if args.figure_dir:
-                from herd_robosuite.retarget_figure import render_figure
+                from herd_robosuite.demos.retarget_figure import render_figure
 
                 info["figure"] = str(render_figure(traj, mesh, Path(args.figure_dir) / f"{scene_name(ycb_class)}.png"))
         print(json.dumps(info), flush=True)

@@ -16,7 +16,7 @@ import json
 import shlex
 import sys
 
-from herd_robosuite.expert import EXPERT_ROOT, neutralise_expert
+from herd_robosuite.learning.expert import EXPERT_ROOT, neutralise_expert
 
 
 def main(argv=None) -> int:

@@ -4,7 +4,7 @@
     .venv/bin/python scripts/probe_grasp_placement.py 061_foam_brick --x=-0.01,0,0.01 --y=-0.01,-0.005
     .venv/bin/python scripts/probe_grasp_placement.py 008_pudding_box --on-edge
 
-For each (``x_offset``, ``y_gap``) of ``herd_robosuite.dexycb.synthetic.Placement`` the grasp is
+For each (``x_offset``, ``y_gap``) of ``herd_robosuite.demos.dexycb.synthetic.Placement`` the grasp is
 simulated as the demo generator does (``GraspScene.simulate``); when it lifts the object at least
 ``MIN_LIFT``, its true states are replayed as servo targets (``bench_tasks.replay_demo``) twice:
 as recorded, and with the elbow slides offset by N(0, 4 mm) and the hand joints by N(0, 0.03 rad)
@@ -31,10 +31,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     import herd_robosuite  # noqa: F401
-    from herd_robosuite.bench_tasks import replay_demo
-    from herd_robosuite.dexycb.synthetic import ON_EDGE, GraspScene, Placement, scene_name
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.state_trajectory import StateTrajectory
+    from herd_robosuite.bench.tasks import replay_demo
+    from herd_robosuite.demos.dexycb.synthetic import ON_EDGE, GraspScene, Placement, scene_name
+    from herd_robosuite.evolution.manager import make_env
+    from herd_robosuite.demos.state_trajectory import StateTrajectory
     from herd_robosuite.tasks.scenes import DEMO_ROOT, Scene
 
     floats = lambda s: [float(v) for v in s.split(",")]  # noqa: E731

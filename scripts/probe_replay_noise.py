@@ -28,9 +28,9 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     import herd_robosuite  # noqa: F401
-    from herd_robosuite.bench_tasks import replay_demo
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.handscene import QPOS_NAMES
+    from herd_robosuite.bench.tasks import replay_demo
+    from herd_robosuite.evolution.manager import make_env
+    from herd_robosuite.demos.handscene import QPOS_NAMES
     from herd_robosuite.models.adroit import ELBOW_JOINTS
 
     env = make_env("HerdDexYCB", args.target, 0.0, scene=args.scene)

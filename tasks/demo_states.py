@@ -58,7 +58,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
+from herd_robosuite.demos.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.models.grippers import hand_xml_file
 from herd_robosuite.models.morph import CONTYPE_OFF, sync_specs
 from herd_robosuite.models.robots import solve_arm_qpos

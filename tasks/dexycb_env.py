@@ -81,11 +81,11 @@ from robosuite.models.objects import BallObject, BoxObject, CylinderObject
 from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.observables import Observable, sensor
 
-from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
+from herd_robosuite.demos.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.models.morph import actuated_syncs, sync_specs
 from herd_robosuite.models.robots import arm_start_qpos, forearm_length, mount_home_pose
 from herd_robosuite.models.space import load_space
-from herd_robosuite.state_trajectory import StateTrajectory
+from herd_robosuite.demos.state_trajectory import StateTrajectory
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB
 from herd_robosuite.tasks.scenes import get_scene
@@ -180,7 +180,7 @@ class HerdDexYCB(ManipulationEnv):
         goal_pos_tol, goal_angle_tol: the per-step goal test (m, rad).
         success_steps: steps at the goal for the episode to succeed.
         accept_poor_fit: use states whose retargeting fit is poor
-            (:meth:`~herd_robosuite.state_trajectory.StateTrajectory.fit_quality`); refused by default.
+            (:meth:`~herd_robosuite.demos.state_trajectory.StateTrajectory.fit_quality`); refused by default.
     """
 
     def __init__(

@@ -13,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from herd_robosuite.dexycb.loader import DEFAULT_FPS, DexYCBFormatError, DexYCBSequence, load_sequence
-from herd_robosuite.dexycb.schema import ycb_class_of_id
-from herd_robosuite.state_trajectory import StateTrajectory, load_state_trajectory
+from herd_robosuite.demos.dexycb.loader import DEFAULT_FPS, DexYCBFormatError, DexYCBSequence, load_sequence
+from herd_robosuite.demos.dexycb.schema import ycb_class_of_id
+from herd_robosuite.demos.state_trajectory import StateTrajectory, load_state_trajectory
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB, make_ycb_object
 
 DEMO_ROOT = Path(__file__).resolve().parent / "data" / "demos"
@@ -69,13 +69,13 @@ class Scene:
         """The scene's robosuite object: the embedded primitive, or the sequence's mesh (mirrored for a left hand).
 
         The embedded primitives are symmetric under the mirror; a mesh is reflected
-        (:mod:`herd_robosuite.dexycb.mirror`), as the retargeted states of a left hand are.
+        (:mod:`herd_robosuite.demos.dexycb.mirror`), as the retargeted states of a left hand are.
         """
         if self.embedded_object:
             return make_ycb_object(self.ycb_class, name, **kwargs)
         mesh = self.dataset_root / "models" / self.ycb_class / "textured_simple.obj"
         if self.mano_side == "left":
-            from herd_robosuite.dexycb.mirror import mirror_mesh
+            from herd_robosuite.demos.dexycb.mirror import mirror_mesh
             from herd_robosuite.tasks.objects.mesh_object import load_mesh
 
             mesh = mirror_mesh(load_mesh(mesh))

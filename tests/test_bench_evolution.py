@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from herd_robosuite.learning.evolve import PROGRESS_FIELDS
+from herd_robosuite.evolution.evolve import PROGRESS_FIELDS
 
 _SPEC = importlib.util.spec_from_file_location(
     "bench_evolution", Path(__file__).resolve().parents[1] / "benchmarks" / "bench_evolution.py")
@@ -50,7 +50,7 @@ def test_every_committed_row_names_its_committed_run_folder():
 
 def test_every_committed_run_folder_is_named_by_its_own_settings():
     """A checkpoint's settings name its folder, so the bench resumes each cell where it was left."""
-    from herd_robosuite.learning.evolve import EvolveConfig
+    from herd_robosuite.evolution.evolve import EvolveConfig
     from herd_robosuite.learning.serialization import read_tensors
 
     checkpoints = sorted(bench_evolution.RUNS.glob("*/evolution.safetensors"))
@@ -174,7 +174,7 @@ def test_steps_within_a_distance_are_those_spent_to_the_first_robot_that_close()
 
 
 def test_a_deps_run_and_its_linear_twin_differ_in_the_path_search_only():
-    from herd_robosuite.learning.evolve import config_from_preset
+    from herd_robosuite.evolution.evolve import config_from_preset
 
     def key(method="deps", versions=((2, 0),), **overrides):
         settings = dict(jacobian="on-failure", jacobian_actions="mean") if method == "deps" else {}

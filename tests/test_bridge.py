@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from herd_robosuite.bridge import BridgeLimits, CommandBridge, JointBackend, JointLayout, SimulatedBackend
+from herd_robosuite.reach.bridge import BridgeLimits, CommandBridge, JointBackend, JointLayout, SimulatedBackend
 from herd_robosuite.tasks.reach.env import ReachEnv
 
 

@@ -1,7 +1,7 @@
 """alpha = 0 is Adroit's hand and alpha = 1 is robosuite's stock gripper (kinematics, joint dynamics)."""
 import pytest
 
-from herd_robosuite.checks import alpha0_fingertip_error, alpha1_gripper_match
+from herd_robosuite.evolution.checks import alpha0_fingertip_error, alpha1_gripper_match
 
 
 @pytest.mark.parametrize("target", ["sawyer", "jaco"])

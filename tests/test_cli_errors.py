@@ -94,7 +94,7 @@ def test_mujoco_warnings_go_to_stderr_and_are_still_counted(capfd):
     """A command's JSON is stdout; MuJoCo prints its warnings there unless told otherwise."""
     import mujoco
 
-    from herd_robosuite._quiet import mujoco_warnings_to_stderr
+    from herd_robosuite.utils.quiet import mujoco_warnings_to_stderr
 
     model = mujoco.MjModel.from_xml_string(
         "<mujoco><worldbody><body><joint type='hinge'/><geom size='0.1'/></body></worldbody></mujoco>")

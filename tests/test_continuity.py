@@ -5,7 +5,7 @@ import torch
 from scipy.spatial.transform import Rotation
 from robosuite.models.robots import Jaco, Sawyer
 
-from herd_robosuite.evolution import make_env, set_alpha
+from herd_robosuite.evolution.manager import make_env, set_alpha
 from herd_robosuite.learning.hand_task import HandTaskFactory
 from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.learning.npg import NPG
@@ -13,7 +13,7 @@ from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.policies import GaussianMLPPolicy
 from herd_robosuite.models.robots import _arm_kinematics, arm_start_qpos, forearm_length
 from herd_robosuite.models.space import load_space
-from herd_robosuite.handscene import pose_matrix
+from herd_robosuite.demos.handscene import pose_matrix
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import quat_angle
 
@@ -199,7 +199,7 @@ def test_neutralise_zeroes_idle_rows_and_columns_and_the_mask_holds_them_in_npg(
 
 def test_idle_actions_stay_neutral_through_expert_training(tmp_path):
     """A few iterations of the expert's training on the hand: the arm's and the grip's outputs stay neutral."""
-    from herd_robosuite.expert import train_expert
+    from herd_robosuite.learning.expert import train_expert
     from herd_robosuite.learning.policies import load_policy
 
     summary = train_expert(SCENE, str(tmp_path / "run"), iterations=2, episodes=2, step_size=0.1, workers=1,

@@ -14,7 +14,7 @@ import pytest
 import robosuite
 from robosuite.controllers import load_composite_controller_config, load_part_controller_config
 
-from herd_robosuite.evolution import STOCK, make_env
+from herd_robosuite.evolution.manager import STOCK, make_env
 
 ARM_CONTROLLERS = ("JOINT_POSITION", "JOINT_VELOCITY", "JOINT_TORQUE", "OSC_POSITION", "OSC_POSE", "IK_POSE")
 STEPS = 10

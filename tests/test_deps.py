@@ -1,8 +1,8 @@
-"""DEPS's path-search geometry (herd_robosuite.deps): neighbours, least squares, direction, step."""
+"""DEPS's path-search geometry (herd_robosuite.evolution.deps): neighbours, least squares, direction, step."""
 import numpy as np
 import pytest
 
-from herd_robosuite import deps
+from herd_robosuite.evolution import deps
 
 
 def test_neighbours_lie_ahead_within_the_range_and_never_pass_the_goal():

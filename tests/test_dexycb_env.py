@@ -4,8 +4,8 @@ import pytest
 import robosuite
 
 import herd_robosuite  # noqa: F401
-from herd_robosuite.evolution import controller_config, make_env, set_alpha
-from herd_robosuite.handscene import QPOS_NAMES, pose_matrix
+from herd_robosuite.evolution.manager import controller_config, make_env, set_alpha
+from herd_robosuite.demos.handscene import QPOS_NAMES, pose_matrix
 from herd_robosuite.tasks.dexycb_env import DemoState, quat_angle
 
 SCENE = "008_pudding_box_synthetic"
@@ -223,7 +223,7 @@ def test_poor_fits_are_refused_unless_accepted():
 def test_gymnasium_checker_on_herd_dexycb():
     from gymnasium.utils.env_checker import check_env
 
-    from herd_robosuite.gym_adapter import make_gym_env
+    from herd_robosuite.learning.gym_adapter import make_gym_env
 
     env = make_gym_env("HerdDexYCB", robots="HerdSawyer", controller_configs=controller_config("sawyer"),
                        hard_reset=False, initialization_noise=None)
@@ -235,7 +235,7 @@ def test_gymnasium_checker_on_herd_dexycb():
 
 @pytest.mark.slow
 def test_replay_runs_on_every_scene():
-    from herd_robosuite.bench_tasks import replay_all
+    from herd_robosuite.bench.tasks import replay_all
 
     result = replay_all()
     assert len(result) == 5 and all({"success", "success_steps", "max_lift_m"} <= set(r) for r in result.values())
@@ -251,7 +251,7 @@ def test_bench_targets_share_one_bench_parser():
 
 
 def test_ik_figures_read_the_shipped_demos():
-    from herd_robosuite.bench_tasks import ik_figures
+    from herd_robosuite.bench.tasks import ik_figures
 
     figures = ik_figures()
     assert set(figures["ik_keypoint_err_mm_per_scene"]) == {

@@ -6,8 +6,8 @@ import pytest
 import yaml
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.dexycb import DexYCBFormatError, load_sequence
-from herd_robosuite.dexycb.schema import MANO_JOINTS, write_sequence, ycb_id_of_class
+from herd_robosuite.demos.dexycb import DexYCBFormatError, load_sequence
+from herd_robosuite.demos.dexycb.schema import MANO_JOINTS, write_sequence, ycb_id_of_class
 
 SERIALS = ["836212060125", "839512060362"]
 F = 5

@@ -5,8 +5,8 @@ import pytest
 import robosuite
 
 import herd_robosuite  # noqa: F401  (registration)
-from herd_robosuite.bench_models import rollout_is_stable, stability_sweep
-from herd_robosuite.evolution import controller_config, make_env, set_alpha
+from herd_robosuite.bench.models import rollout_is_stable, stability_sweep
+from herd_robosuite.evolution.manager import controller_config, make_env, set_alpha
 from herd_robosuite.models.grippers import hand_xml_file
 from herd_robosuite.models.morph import CONTACT_SOLIMP, morph_table
 from herd_robosuite.models.space import load_space

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from herd_robosuite.learning.evolve import (CHECKPOINT, PATH_COLUMNS, PROGRESS, config_from_preset, evolve, next_step,
+from herd_robosuite.evolution.evolve import (CHECKPOINT, PATH_COLUMNS, PROGRESS, config_from_preset, evolve, next_step,
                                             passes)
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
@@ -167,7 +167,7 @@ def test_inputs_the_hand_never_moved_are_adopted_without_changing_the_policy():
 
 
 def test_only_a_finished_evolution_is_shipped(reference):
-    from herd_robosuite.learning.evolve import ship_evolved
+    from herd_robosuite.evolution.evolve import ship_evolved
 
     run_dir, result = reference
     assert result["status"] == "capped"
@@ -179,7 +179,7 @@ def test_the_mean_gate_passes_a_robot_whose_mean_succeeds_where_sampled_actions_
     """--gate mean judges the policy as deployed: noise that ruins every sampled grasp does not hold it back."""
     import torch
 
-    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.expert import shipped_expert
     from herd_robosuite.learning.policies import load_policy, save_policy
 
     noisy = load_policy(shipped_expert("008_pudding_box_synthetic", "sawyer"))
@@ -204,7 +204,7 @@ def test_the_jacobians_episodes_take_the_actions_asked_for(reference, tmp_path):
     each on episodes of its own (the measurement's took the other actions)."""
     import torch
 
-    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.expert import shipped_expert
     from herd_robosuite.learning.policies import load_policy, save_policy
 
     def first_row(run_dir):
@@ -238,7 +238,7 @@ def test_exploration_scale_narrows_the_carried_policys_noise_at_the_start_and_on
     another scale multiplies the std by the new scale over the last, and says from which round."""
     import torch
 
-    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.expert import shipped_expert
     from herd_robosuite.learning.policies import load_policy, save_policy
 
     noisy = load_policy(shipped_expert("008_pudding_box_synthetic", "sawyer"))
@@ -253,7 +253,7 @@ def test_exploration_scale_narrows_the_carried_policys_noise_at_the_start_and_on
     carried = load_policy(run_dir / "policy.safetensors")
     np.testing.assert_allclose(carried.log_std.detach().numpy(), 0.5 + np.log(0.06))
     assert result["exploration_scales"] == [[0.06, 0]]
-    from herd_robosuite.learning.evolve import Evolution
+    from herd_robosuite.evolution.evolve import Evolution
 
     resumed = Evolution(_quick(run_dir, max_steps=2, resume=True, exploration_scale=0.03,
                                initial_policy=str(tmp_path / "noisy.safetensors")))
@@ -295,7 +295,7 @@ def test_a_checkpoint_of_older_robots_resumes_only_when_told_and_says_where_they
     """A change to the evolving robots (MORPH_VERSION) never continues a run silently on other robots."""
     import shutil
 
-    from herd_robosuite.learning.evolve import Evolution
+    from herd_robosuite.evolution.evolve import Evolution
     from herd_robosuite.learning.serialization import read_tensors, write_tensors
     from herd_robosuite.models.morph import MORPH_VERSION
 
@@ -360,7 +360,7 @@ def test_the_inputs_idle_on_the_hand_keep_zero_weight_while_the_carried_policy_t
 def test_a_round_judges_the_policy_on_alpha_itself_and_trains_on_robots_ahead(tmp_path, monkeypatch):
     """Step 1 (HERD: "until the success rate on alpha reaches q"): the measurement runs on alpha; a failed
     one adds episodes on robots drawn ahead, and NPG learns from both."""
-    from herd_robosuite.learning.evolve import Evolution
+    from herd_robosuite.evolution.evolve import Evolution
 
     events = []
     sample, update = Evolution._sample, Evolution._update
@@ -406,8 +406,8 @@ def _undoing_update(self, episodes, seed):
 def test_a_policy_that_collapses_is_put_back(tmp_path, monkeypatch):
     """A step that undoes the policy leaves batches with no success; after ``collapse_patience`` of them
     the round's best-measured policy is put back."""
-    from herd_robosuite.learning import evolve as evolve_module
-    from herd_robosuite.learning.evolve import Evolution
+    from herd_robosuite.evolution import evolve as evolve_module
+    from herd_robosuite.evolution.evolve import Evolution
     from herd_robosuite.learning.serialization import read_tensors
 
     monkeypatch.setattr(Evolution, "_update", _undoing_update)
@@ -428,8 +428,8 @@ def test_a_policy_that_collapses_is_put_back(tmp_path, monkeypatch):
 
 def test_a_policy_that_collapses_at_the_goal_is_put_back(tmp_path, monkeypatch):
     """The same at the goal. The goal here is the hand itself (alpha = 0), where the expert succeeds."""
-    from herd_robosuite.learning import evolve as evolve_module
-    from herd_robosuite.learning.evolve import Evolution
+    from herd_robosuite.evolution import evolve as evolve_module
+    from herd_robosuite.evolution.evolve import Evolution
 
     monkeypatch.setattr(Evolution, "_update", _undoing_update)
     monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: False)  # never done
@@ -458,7 +458,7 @@ def test_the_step_control_takes_back_a_step_that_fails_and_trains_only_at_min_st
     down to min_step, where the round trains; a passed probe doubles the next step, up to xi. The path records
     the steps taken, robots ahead are drawn no farther than the last step, and a resume without the control
     goes back to xi and says from which round."""
-    from herd_robosuite.learning import evolve as evolve_module
+    from herd_robosuite.evolution import evolve as evolve_module
 
     script = iter([True, False, False, False, True, True, True])  # each batch's measurement, then all pass
     monkeypatch.setattr(evolve_module, "passes", lambda success, threshold: next(script, True))
@@ -493,7 +493,7 @@ def test_the_coordinate_jacobian_advances_each_parameter_alone_and_a_resume_may_
     """--jacobian-design coordinate: the Jacobian's robots are alpha and one robot per parameter, that parameter
     alone advanced by the draw range (the least squares then is each one's finite difference); a resumed run
     may switch back to random draws, and the run says from which round."""
-    from herd_robosuite.learning import evolve as evolve_module
+    from herd_robosuite.evolution import evolve as evolve_module
 
     calls = []
     sample = evolve_module.Evolution._sample

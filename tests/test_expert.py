@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from herd_robosuite.expert import curriculum_settings, evaluate, shipped_expert
+from herd_robosuite.learning.expert import curriculum_settings, evaluate, shipped_expert
 from herd_robosuite.learning.hand_task import HandTaskFactory
 
 SCENE = "008_pudding_box_synthetic"
@@ -78,7 +78,7 @@ def test_absolute_servo_targets_are_robosuites_action_and_stock_robots_get_them(
 
 
 def test_exploration_is_set_per_action_group():
-    from herd_robosuite.expert import EXPLORATION_STD, exploration_log_std
+    from herd_robosuite.learning.expert import EXPLORATION_STD, exploration_log_std
 
     factory = HandTaskFactory(scene=SCENE)
     log_std = exploration_log_std(factory)
@@ -108,7 +108,7 @@ def test_scratch_curriculum_starts_every_episode_at_the_first_frame():
 
 
 def test_evaluate_without_a_policy_needs_a_shipped_expert(monkeypatch, tmp_path):
-    import herd_robosuite.expert as expert
+    import herd_robosuite.learning.expert as expert
 
     monkeypatch.setattr(expert, "EXPERT_ROOT", tmp_path)
     assert shipped_expert(SCENE) is None
@@ -152,7 +152,7 @@ def test_npg_on_the_hand_task_raises_the_return_within_a_few_iterations(tmp_path
     At the first stage the object starts in the hand at the goal and slips out
     within two steps unless the fingers squeeze; NPG has to find that squeeze.
     """
-    from herd_robosuite.expert import MIN_LOG_STD, exploration_log_std
+    from herd_robosuite.learning.expert import MIN_LOG_STD, exploration_log_std
     from herd_robosuite.learning.logging_utils import read_csv
     from herd_robosuite.learning.train import TrainConfig, train
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from herd_robosuite.learning.evolve import PATH_COLUMNS, POLICY
+from herd_robosuite.evolution.evolve import PATH_COLUMNS, POLICY
 from herd_robosuite.learning.policies import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.evolution import make_env, set_alpha
-from herd_robosuite.handscene import pose_matrix
+from herd_robosuite.evolution.manager import make_env, set_alpha
+from herd_robosuite.demos.handscene import pose_matrix
 from herd_robosuite.learning.hand_task import HandTaskFactory
-from herd_robosuite.scripted_grasp import gripper_pick
+from herd_robosuite.demos.scripted_grasp import gripper_pick
 from herd_robosuite.tasks import demo_states
 
 SCENE = "008_pudding_box_synthetic"

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from herd_robosuite.gym_adapter import make_gym_env
+from herd_robosuite.learning.gym_adapter import make_gym_env
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +75,8 @@ def test_rgb_array_render():
 
 def test_check_env_on_an_evolving_robot():
     """The same adapter on a herd environment (the evolving Sawyer at alpha = 0.5)."""
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.gym_adapter import RobosuiteGymEnv
+    from herd_robosuite.evolution.manager import make_env
+    from herd_robosuite.learning.gym_adapter import RobosuiteGymEnv
 
     env = RobosuiteGymEnv(make_env("Lift", target="sawyer", alpha=0.5, horizon=6))
     check_env(env, skip_render_check=True)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from herd_robosuite.evolution import make_env
+from herd_robosuite.evolution.manager import make_env
 from herd_robosuite.tasks import demo_states
 
 SCENE = "008_pudding_box_synthetic"

@@ -3,7 +3,7 @@ import pytest
 
 from herd_robosuite.cli import build_parser
 from herd_robosuite.commands.learning import parse_env
-from herd_robosuite.learning.bench import bench_sampler
+from herd_robosuite.bench.learning import bench_sampler
 from herd_robosuite.learning.envs import GymEnvFactory, RobosuiteEnvFactory
 
 from learning_envs import PointFactory

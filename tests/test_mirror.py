@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.dexycb.loader import load_sequence
-from herd_robosuite.dexycb.mirror import as_right_hand, mirror_mesh, write_mirrored_sequence
-from herd_robosuite.state_trajectory import load_state_trajectory
+from herd_robosuite.demos.dexycb.loader import load_sequence
+from herd_robosuite.demos.dexycb.mirror import as_right_hand, mirror_mesh, write_mirrored_sequence
+from herd_robosuite.demos.state_trajectory import load_state_trajectory
 from herd_robosuite.tasks.scenes import get_scene
 
 SCENE = "008_pudding_box_synthetic"
@@ -75,8 +75,8 @@ def test_a_left_hand_is_retargeted_as_its_mirror_image_and_says_so(mirrored, tmp
 @pytest.mark.slow
 def test_the_mirrored_demo_replays_on_the_hand(mirrored):
     """The whole mirror image retargeted, then replayed open loop by the alpha = 0 robot, as the original is."""
-    from herd_robosuite.bench_tasks import replay_demo
-    from herd_robosuite.evolution import make_env
+    from herd_robosuite.bench.tasks import replay_demo
+    from herd_robosuite.evolution.manager import make_env
 
     scene, folder = mirrored
     _retarget(folder, folder / "retargeted_states.npz", frames="0:107")

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from herd_robosuite import mocap
+from herd_robosuite.reach import mocap
 
 
 def test_vicon_upper_limb_recording(mocap_dir):

@@ -5,8 +5,8 @@ import sys
 
 import numpy as np
 
-from herd_robosuite.dexycb.loader import load_sequence
-from herd_robosuite.dexycb.proportions import (FINGER_JOINTS, PARENT, PROPORTIONS, HandProportions, rescale_joints,
+from herd_robosuite.demos.dexycb.loader import load_sequence
+from herd_robosuite.demos.dexycb.proportions import (FINGER_JOINTS, PARENT, PROPORTIONS, HandProportions, rescale_joints,
                                               write_rescaled_sequence)
 from herd_robosuite.tasks.scenes import get_scene
 
@@ -49,8 +49,8 @@ def test_a_rescaled_sequence_reads_back_with_the_new_hand_and_fits(tmp_path):
 
 
 def test_bone_calibration_measures_the_recorded_hand_and_undoes_its_proportions():
-    from herd_robosuite.dexycb.proportions import bone_lengths, calibration_factors
-    from herd_robosuite.retarget import adroit_bone_lengths
+    from herd_robosuite.demos.dexycb.proportions import bone_lengths, calibration_factors
+    from herd_robosuite.demos.retarget import adroit_bone_lengths
 
     rng = np.random.default_rng(1)
     adroit = adroit_bone_lengths()

@@ -85,7 +85,7 @@ def test_bad_settings_are_refused():
 
 
 def test_the_shipped_arm5_follow_policy_keeps_off_the_obstacle_only_with_the_shield(mocap_dir):
-    from herd_robosuite import mocap
+    from herd_robosuite.reach import mocap
     from herd_robosuite.commands.reach import shipped_policy
     from herd_robosuite.reach.evaluation import follow
     from herd_robosuite.reach.policy_io import ReachPolicy

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from herd_robosuite.bridge import BridgeLimits
+from herd_robosuite.reach.bridge import BridgeLimits
 from herd_robosuite.reach.algorithms import check_algo, hyperparameters
 from herd_robosuite.reach.evaluation import evaluate, follow, mean_return
 from herd_robosuite.reach.shield import ShieldConfig

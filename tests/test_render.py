@@ -3,7 +3,7 @@ import numpy as np
 from matplotlib.image import imread
 
 from herd_robosuite.models.space import load_space
-from herd_robosuite.render import _render_alphas, render_confinement, render_strip
+from herd_robosuite.evolution.render import _render_alphas, render_confinement, render_strip
 
 
 def test_frames_show_the_robot_changing():

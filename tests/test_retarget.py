@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from herd_robosuite.handscene import QPOS_NAMES, HandScene
-from herd_robosuite.penetration import PenetrationMeter, intersection_volume_trimesh
-from herd_robosuite.retarget import HUMAN_KEYPOINTS, RetargetConfig, Retargeter
-from herd_robosuite.state_trajectory import StateTrajectory, load_state_trajectory
+from herd_robosuite.demos.handscene import QPOS_NAMES, HandScene
+from herd_robosuite.demos.penetration import PenetrationMeter, intersection_volume_trimesh
+from herd_robosuite.demos.retarget import HUMAN_KEYPOINTS, RetargetConfig, Retargeter
+from herd_robosuite.demos.state_trajectory import StateTrajectory, load_state_trajectory
 from herd_robosuite.tasks.objects import primitive_mesh
 
 MOUNT = (np.array([0.0, -0.55, 0.12]), np.array([0.0, 0.0, 0.70710678, 0.70710678]))  # forearm +y, palm down
@@ -107,7 +107,7 @@ def test_state_trajectory_roundtrip_and_errors(tmp_path):
 @pytest.mark.slow
 def test_figures_on_a_shipped_scene():
     """Issue 3's figures on one shipped synthetic demonstration (all five: scripts/make_synthetic_demos.py)."""
-    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, retarget_sequence
+    from herd_robosuite.demos.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, retarget_sequence
     from herd_robosuite.tasks.scenes import get_scene
 
     scene = get_scene("061_foam_brick_synthetic")

@@ -1,10 +1,10 @@
-"""The simulated palm-down grasp of the α = 0 hand (``herd_robosuite.scripted_grasp``)."""
+"""The simulated palm-down grasp of the α = 0 hand (``herd_robosuite.demos.scripted_grasp``)."""
 import numpy as np
 import pytest
 
 import herd_robosuite  # noqa: F401
-from herd_robosuite.handscene import QPOS_NAMES
-from herd_robosuite.scripted_grasp import CLOSED, DESCENT, HEIGHT, LIFT, PALM_DOWN, PHASES, grasp_plan, open_hand
+from herd_robosuite.demos.handscene import QPOS_NAMES
+from herd_robosuite.demos.scripted_grasp import CLOSED, DESCENT, HEIGHT, LIFT, PALM_DOWN, PHASES, grasp_plan, open_hand
 
 
 def test_grasp_plan_descends_closes_and_lifts():
@@ -22,8 +22,8 @@ def test_grasp_plan_descends_closes_and_lifts():
 
 @pytest.mark.slow
 def test_scripted_grasp_lifts_the_gelatin_box_to_the_goal():
-    from herd_robosuite.evolution import make_env
-    from herd_robosuite.scripted_grasp import scripted_grasp
+    from herd_robosuite.evolution.manager import make_env
+    from herd_robosuite.demos.scripted_grasp import scripted_grasp
 
     env = make_env("HerdDexYCB", "sawyer", 0.0, scene="009_gelatin_box_synthetic")
     result = scripted_grasp(env)

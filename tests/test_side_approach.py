@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.dexycb.synthetic import make_demo
-from herd_robosuite.evolution import make_env
-from herd_robosuite.state_trajectory import load_state_trajectory
+from herd_robosuite.demos.dexycb.synthetic import make_demo
+from herd_robosuite.evolution.manager import make_env
+from herd_robosuite.demos.state_trajectory import load_state_trajectory
 from herd_robosuite.tasks import demo_states
 from herd_robosuite.tasks.dexycb_env import level_about, nearest_yaw, tilt_of
 

@@ -6,11 +6,11 @@ import sys
 import numpy as np
 import pytest
 
-from herd_robosuite.dexycb import load_sequence
-from herd_robosuite.dexycb.synthetic import MIN_LIFT, NoiseModel, Placement, Timing, make_demo
-from herd_robosuite.handscene import HandScene
-from herd_robosuite.penetration import PenetrationMeter
-from herd_robosuite.state_trajectory import load_state_trajectory
+from herd_robosuite.demos.dexycb import load_sequence
+from herd_robosuite.demos.dexycb.synthetic import MIN_LIFT, NoiseModel, Placement, Timing, make_demo
+from herd_robosuite.demos.handscene import HandScene
+from herd_robosuite.demos.penetration import PenetrationMeter
+from herd_robosuite.demos.state_trajectory import load_state_trajectory
 from herd_robosuite.tasks.objects import EMBEDDED_YCB, primitive_mesh
 from herd_robosuite.tasks.scenes import get_scene, list_scenes
 

@@ -3,7 +3,7 @@ import pytest
 import robosuite
 
 import herd_robosuite  # noqa: F401
-from herd_robosuite.throughput import step_ratio
+from herd_robosuite.bench.throughput import step_ratio
 
 
 def _lift():

@@ -37,7 +37,7 @@ def register(subparsers) -> None:
 
 
 def _bench_tasks(args) -> int:
-    from herd_robosuite.bench_tasks import run
+    from herd_robosuite.bench.tasks import run
     from herd_robosuite.cli import emit
 
     emit(run(quick=args.quick, rerun_ik=args.rerun_ik), args.json)
@@ -46,7 +46,7 @@ def _bench_tasks(args) -> int:
 
 def _scenes(args) -> int:
     from herd_robosuite.cli import emit
-    from herd_robosuite.expert import shipped_expert
+    from herd_robosuite.learning.expert import shipped_expert
     from herd_robosuite.models.space import TARGETS
     from herd_robosuite.tasks.scenes import list_scenes
 
@@ -77,9 +77,9 @@ def _retarget(args) -> int:
     import numpy as np
 
     from herd_robosuite.cli import emit
-    from herd_robosuite.dexycb.loader import DEFAULT_FPS
-    from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
-    from herd_robosuite.state_trajectory import load_state_trajectory
+    from herd_robosuite.demos.dexycb.loader import DEFAULT_FPS
+    from herd_robosuite.demos.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
+    from herd_robosuite.demos.state_trajectory import load_state_trajectory
     from herd_robosuite.tasks.scenes import get_scene
 
     scene = get_scene(args.sequence)
@@ -123,10 +123,10 @@ def _retarget(args) -> int:
             err = np.linalg.norm(traj.keypoints - true_kp, axis=2)
             result["ik_keypoint_err_mm"] = round(1000 * float(err.mean()), 3)  # against the known true hand
     if args.figure:
-        from herd_robosuite.retarget_figure import render_figure
+        from herd_robosuite.demos.retarget_figure import render_figure
 
         if result["mirrored"]:
-            from herd_robosuite.dexycb.mirror import mirror_mesh
+            from herd_robosuite.demos.dexycb.mirror import mirror_mesh
 
             mesh = mirror_mesh(mesh)  # the scene the states live in
         result["figure"] = str(render_figure(traj, mesh, args.figure))

@@ -1,4 +1,4 @@
-"""``herd evolve``: carry the expert from the hand to the target robot (:mod:`herd_robosuite.learning.evolve`)."""
+"""``herd evolve``: carry the expert from the hand to the target robot (:mod:`herd_robosuite.evolution.evolve`)."""
 from __future__ import annotations
 
 import argparse
@@ -10,7 +10,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
     os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported: the picture of the path renders offscreen
     from herd_robosuite.cli import emit
-    from herd_robosuite.learning.evolve import config_from_preset, evolve, render_run
+    from herd_robosuite.evolution.evolve import config_from_preset, evolve, render_run
 
     run_dir = args.run_dir or f"runs/evolve/{args.scene or 'default'}/{args.target}-{args.method}-{args.preset}-seed{args.seed}"
     config = config_from_preset(
@@ -34,7 +34,7 @@ def _evolve(args: argparse.Namespace) -> int:
     if args.ship:
         import shlex
 
-        from herd_robosuite.learning.evolve import ship_evolved
+        from herd_robosuite.evolution.evolve import ship_evolved
 
         command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
         result["shipped"] = str(ship_evolved(config.run_dir, command))
@@ -47,8 +47,8 @@ def _evolve(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    from herd_robosuite.deps import STEP_METRICS
-    from herd_robosuite.learning.evolve import GATE_ROBOTS, GATES, JACOBIAN_DESIGNS, JACOBIAN_MODES, METHODS, PRESETS
+    from herd_robosuite.evolution.deps import STEP_METRICS
+    from herd_robosuite.evolution.evolve import GATE_ROBOTS, GATES, JACOBIAN_DESIGNS, JACOBIAN_MODES, METHODS, PRESETS
     from herd_robosuite.models.space import TARGETS
 
     ev = subparsers.add_parser(

@@ -42,7 +42,7 @@ def parse_env(spec: str):
 
 def _bench_sampler(args: argparse.Namespace) -> int:
     from herd_robosuite.cli import emit
-    from herd_robosuite.learning.bench import bench_sampler
+    from herd_robosuite.bench.learning import bench_sampler
 
     factory = parse_env(args.env)
     result = bench_sampler(factory, n_workers=args.workers, n_episodes=args.episodes, horizon=args.horizon,
@@ -57,7 +57,7 @@ def _train_expert(args: argparse.Namespace) -> int:
     import sys
 
     from herd_robosuite.cli import emit
-    from herd_robosuite.expert import evaluate, ship_expert, train_expert
+    from herd_robosuite.learning.expert import evaluate, ship_expert, train_expert
 
     from herd_robosuite.learning.hand_task import HAND, HERD
     from herd_robosuite.models.space import load_space
@@ -88,7 +88,7 @@ def _train_expert(args: argparse.Namespace) -> int:
 
 def _evaluate(args: argparse.Namespace) -> int:
     from herd_robosuite.cli import emit
-    from herd_robosuite.expert import evaluate
+    from herd_robosuite.learning.expert import evaluate
     from herd_robosuite.models.space import load_space
 
     alpha = 0.0
@@ -102,7 +102,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
 
 def register(subparsers) -> None:
-    from herd_robosuite.expert import CURRICULA
+    from herd_robosuite.learning.expert import CURRICULA
     from herd_robosuite.learning.hand_task import HAND, HERD, STOCK_ROBOTS
     from herd_robosuite.models.space import TARGETS
 
@@ -116,7 +116,7 @@ def register(subparsers) -> None:
     tr.add_argument("--step-size", type=float, default=1e-4, help="NPG normalised step size (default 1e-4, Table 3)")
     tr.add_argument("--init-log-std", type=float, default=None,
                     help="one initial log standard deviation for every action (default: one std per action "
-                         "group, herd_robosuite.expert.EXPLORATION_STD)")
+                         "group, herd_robosuite.learning.expert.EXPLORATION_STD)")
     tr.add_argument("--servo-targets", default="incremental", choices=("incremental", "absolute"),
                     help="the hand's action: moves of its servo targets (default) or the targets themselves")
     tr.add_argument("--stop-success", type=float, default=None, metavar="Q",

@@ -14,16 +14,16 @@ def _space(args):
 
 
 def _check(args):
-    from herd_robosuite.checks import check
+    from herd_robosuite.evolution.checks import check
 
     emit(check(args.target, configurations=args.configurations), args.json)
 
 
 def _render(args):
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from herd_robosuite.render import render_strip
+    from herd_robosuite.evolution.render import render_strip
 
-    from herd_robosuite.render import render_confinement
+    from herd_robosuite.evolution.render import render_confinement
 
     if args.confinement:
         out = render_confinement(args.target, args.out)
@@ -33,7 +33,7 @@ def _render(args):
 
 
 def _bench(args):
-    from herd_robosuite.bench_models import run
+    from herd_robosuite.bench.models import run
 
     emit(run(quick=args.quick), args.json)
 

@@ -220,8 +220,8 @@ def _follow(args: argparse.Namespace) -> int:
     os.environ.setdefault("MUJOCO_GL", "egl")
     import numpy as np
 
-    from herd_robosuite import mocap
-    from herd_robosuite.bridge import BridgeLimits
+    from herd_robosuite.reach import mocap
+    from herd_robosuite.reach.bridge import BridgeLimits
     from herd_robosuite.cli import emit
     from herd_robosuite.reach.evaluation import follow
     from herd_robosuite.reach.plots import plot_following, save_frames

@@ -29,7 +29,7 @@ class GymEnvFactory:
 
 @dataclass(frozen=True)
 class RobosuiteEnvFactory:
-    """``robosuite.make(env_name, robots=robots, **kwargs)`` behind :class:`~herd_robosuite.gym_adapter.RobosuiteGymEnv`.
+    """``robosuite.make(env_name, robots=robots, **kwargs)`` behind :class:`~herd_robosuite.learning.gym_adapter.RobosuiteGymEnv`.
 
     Defaults suit rollouts: no rendering, no cameras, soft resets (a hard reset
     recompiles the model, ~0.3 s).
@@ -42,7 +42,7 @@ class RobosuiteEnvFactory:
     kwargs: dict = field(default_factory=dict)
 
     def __call__(self):
-        from herd_robosuite.gym_adapter import make_gym_env
+        from herd_robosuite.learning.gym_adapter import make_gym_env
 
         options = dict(has_offscreen_renderer=False, hard_reset=False, horizon=self.horizon, ignore_done=False)
         options.update(self.kwargs)

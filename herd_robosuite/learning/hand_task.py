@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium import spaces
 
-from herd_robosuite.gym_adapter import RobosuiteGymEnv
+from herd_robosuite.learning.gym_adapter import RobosuiteGymEnv
 from herd_robosuite.learning.idle import IdleParts
 
 HAND = "hand"
@@ -103,7 +103,7 @@ class HandTaskEnv(RobosuiteGymEnv):
 
     def set_alpha(self, alpha) -> None:
         """Move the herd robot to ``alpha`` in place (``evolution.set_alpha``); the next reset starts on it."""
-        from herd_robosuite.evolution import set_alpha
+        from herd_robosuite.evolution.manager import set_alpha
 
         if not self.env.is_herd_robot:
             raise ValueError(f"set_alpha needs a herd robot; this env's is {type(self.env.robots[0].robot_model).__name__}")
@@ -237,7 +237,7 @@ class HandTaskFactory:
         import herd_robosuite  # noqa: F401  (registers the herd robots and environments)
         import robosuite
 
-        from herd_robosuite.evolution import controller_config, make_env
+        from herd_robosuite.evolution.manager import controller_config, make_env
         from herd_robosuite.tasks.dexycb_env import DEFAULT_SCENE
 
         options = dict(scene=self.scene or DEFAULT_SCENE, horizon=self.horizon, ignore_done=False)

@@ -44,7 +44,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from herd_robosuite.handscene import QPOS_NAMES
+from herd_robosuite.demos.handscene import QPOS_NAMES
 from herd_robosuite.learning.hand_task import SERVO_RATE, SERVO_TARGETS_KEY, HandTaskEnv
 from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.models.morph import sync_specs

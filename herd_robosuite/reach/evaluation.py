@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 from tqdm.auto import tqdm
 
-from herd_robosuite.bridge import BridgeLimits, CommandBridge, SimulatedBackend
+from herd_robosuite.reach.bridge import BridgeLimits, CommandBridge, SimulatedBackend
 from herd_robosuite.reach.policy_io import ReachPolicy
 from herd_robosuite.tasks.reach.reference import JacobianReference
 from herd_robosuite.reach.shield import ObstacleShield, ShieldConfig

@@ -14,7 +14,7 @@ paper. With ``action_mode="target"`` it is a desired joint configuration,
 orientation for the ball shoulder), and the joints are driven toward it with
 velocities proportional to the error, ``v = gain·(q_target − q)`` clipped to
 ``max_joint_speed``: the law of the real-robot interface
-(``herd_robosuite.bridge``), here inside the simulation. With ``action_mode=
+(``herd_robosuite.reach.bridge``), here inside the simulation. With ``action_mode=
 "residual"`` the action is added to the physical reference's (``tasks.reach.
 reference``: joint velocities straight at the target, within the limit) and the
 sum, clipped to [-1, 1], is a velocity-mode action; the policy (which observes the
@@ -35,7 +35,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from herd_robosuite.bridge import JointLayout
+from herd_robosuite.reach.bridge import JointLayout
 from herd_robosuite.tasks.reach import goals
 from herd_robosuite.tasks.reach.reference import reference_action
 from herd_robosuite.tasks.reach.reward import RewardConfig, reward_terms

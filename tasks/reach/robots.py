@@ -129,7 +129,7 @@ def _robot_spec(arm: ArmSpec) -> mujoco.MjSpec:
 
 def _kinova_spec() -> mujoco.MjSpec:
     """robosuite's Kinova3 MJCF with its torque motors replaced by velocity servos."""
-    from herd_robosuite._quiet import silence_robosuite
+    from herd_robosuite.utils.quiet import silence_robosuite
 
     silence_robosuite()
     from robosuite.models.robots import Kinova3

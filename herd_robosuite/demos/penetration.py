@@ -54,7 +54,7 @@ def geom_mesh(model: mujoco.MjModel, geom: int) -> trimesh.Trimesh:
 
 
 class PenetrationMeter:
-    """Intersection volume of a :class:`~herd_robosuite.handscene.HandScene`'s hand with its object, m^3."""
+    """Intersection volume of a :class:`~herd_robosuite.demos.handscene.HandScene`'s hand with its object, m^3."""
 
     def __init__(self, scene, cache_size: int = 20000):
         if not scene.object_mesh.is_watertight:

@@ -13,11 +13,11 @@ import numpy as np
 import robosuite
 from tqdm import tqdm
 
-from herd_robosuite._quiet import mujoco_warnings_to_stderr
-from herd_robosuite.evolution import STOCK, make_env, set_alpha
+from herd_robosuite.utils.quiet import mujoco_warnings_to_stderr
+from herd_robosuite.evolution.manager import STOCK, make_env, set_alpha
 from herd_robosuite.models.morph import morph_table
 from herd_robosuite.models.space import TARGETS, load_space
-from herd_robosuite.throughput import step_ratio
+from herd_robosuite.bench.throughput import step_ratio
 
 PENETRATION_LIMIT = 0.005  # m
 

@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 from lxml import etree
 
-from herd_robosuite.handscene import HandScene
-from herd_robosuite.state_trajectory import StateTrajectory
+from herd_robosuite.demos.handscene import HandScene
+from herd_robosuite.demos.state_trajectory import StateTrajectory
 
 SPHERE_RADIUS = 0.006
 FIGURE_GROUP = 2  # object and spheres; the hand's collision geoms (group 0) are hidden

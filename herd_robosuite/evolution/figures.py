@@ -42,7 +42,7 @@ def plot_path(rows: list, space, out, title: str = "") -> Path:
 
 def render_path(rows: list, target: str, out, count: int = 5, title: str = "") -> Path:
     """``count`` robots of the path, evenly spaced in rounds from first to last, close up on the hand."""
-    from herd_robosuite.render import render_visited
+    from herd_robosuite.evolution.render import render_visited
 
     picks = sorted(set(np.linspace(0, len(rows) - 1, num=min(count, len(rows))).round().astype(int)))
     chosen = [rows[i] for i in picks]
@@ -97,7 +97,7 @@ def plot_runs(paths: dict, out, title: str = "", ends: dict | None = None) -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from herd_robosuite.learning.evolve import PATH_COLUMNS
+    from herd_robosuite.evolution.evolve import PATH_COLUMNS
     from herd_robosuite.learning.logging_utils import read_csv
 
     fig, ax = plt.subplots(figsize=(9, 4.5))

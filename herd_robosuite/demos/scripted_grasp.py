@@ -14,7 +14,7 @@ cannot reach its far side), and the thumb-finger pinch opens ~5.4 cm only.
 :func:`grasp_plan` gives the servo targets of the whole episode from the hand's
 start state; :func:`run_plan` plays servo targets open loop through
 ``env.step`` (optionally recording the hand joints and the object pose after
-every step). ``herd_robosuite.dexycb.synthetic`` records this grasp as the
+every step). ``herd_robosuite.demos.dexycb.synthetic`` records this grasp as the
 demonstration; :func:`scripted_grasp` replays the plan's servo targets (not the
 demonstration's states) from a scene's first demonstration state, the
 "scripted grasp" alternative of ``herd bench tasks``.
@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from herd_robosuite.handscene import QPOS_NAMES
+from herd_robosuite.demos.handscene import QPOS_NAMES
 
 _INDEX = {n: i for i, n in enumerate(QPOS_NAMES)}
 # Elbow hinge and wrist extension of the palm-down hand (rad; the rest of the elbow is placement).
@@ -73,7 +73,7 @@ def grasp_plan(start_qpos, phases=PHASES, approach=TOP_APPROACH, lift=TOP_LIFT) 
 
     ``approach`` and ``lift`` are moves of the elbow slides (ARTx, ARTy, ARTz; m): the
     palm-down grasp descends along ARTz and rises back along it; a hand turned
-    otherwise on its mount (``herd_robosuite.dexycb.synthetic``'s side approach) moves
+    otherwise on its mount (``herd_robosuite.demos.dexycb.synthetic``'s side approach) moves
     along whichever slides point at the object and up.
     """
     start = np.asarray(start_qpos, dtype=float)

@@ -9,7 +9,7 @@ penetration measure uses to find which hand geoms can intersect the object.
 
 Keypoint and joint naming follow MANO's finger order (thumb, index, middle,
 ring, little) so that ``keypoints()`` lines up with the human joints
-``herd_robosuite.dexycb.schema.MANO_TIPS`` / ``MANO_KNUCKLES``.
+``herd_robosuite.demos.dexycb.schema.MANO_TIPS`` / ``MANO_KNUCKLES``.
 """
 from __future__ import annotations
 

@@ -6,7 +6,7 @@ retargeting can be scored against known true states. For one embedded object:
 
 1. **Placement** (kinematics): the hand as the alpha = 0 robots carry it (mount
    turned so the forearm is vertical), turned palm down by the elbow hinge and
-   the wrist (``herd_robosuite.scripted_grasp.PALM_DOWN``), fingers open and
+   the wrist (``herd_robosuite.demos.scripted_grasp.PALM_DOWN``), fingers open and
    pointing to -y of the table frame; the object rests on the table in its
    ``Placement`` orientation with its near (-y) face ``y_gap`` from the finger
    knuckles and ``x_offset`` along x, and the mount is lowered until the hand
@@ -45,10 +45,10 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
-from herd_robosuite import scripted_grasp
-from herd_robosuite.dexycb.schema import write_sequence, ycb_id_of_class
-from herd_robosuite.handscene import QPOS_NAMES, HandScene, pose_matrix
-from herd_robosuite.state_trajectory import StateTrajectory
+from herd_robosuite.demos import scripted_grasp
+from herd_robosuite.demos.dexycb.schema import write_sequence, ycb_id_of_class
+from herd_robosuite.demos.handscene import QPOS_NAMES, HandScene, pose_matrix
+from herd_robosuite.demos.state_trajectory import StateTrajectory
 from herd_robosuite.tasks.objects.ycb import EMBEDDED_YCB, embedded_spec, primitive_mesh
 
 SUBJECT = "synthetic-subject"
@@ -241,7 +241,7 @@ class GraspScene:
 
         A grasp that lifts the object less than ``min_lift`` (m; None: no check) is an error.
         """
-        from herd_robosuite.evolution import make_env
+        from herd_robosuite.evolution.manager import make_env
         from herd_robosuite.tasks.scenes import DEMO_ROOT, Scene
 
         name = scene_name(self.ycb_class, self.approach)
@@ -330,7 +330,7 @@ def make_demo(root: str | Path, ycb_class: str, seed: int = 0, noise: NoiseModel
     scene_root = root / name
     meta = {
         "synthetic": True,
-        "generator": "scripts/make_synthetic_demos.py (herd_robosuite.dexycb.synthetic)",
+        "generator": "scripts/make_synthetic_demos.py (herd_robosuite.demos.dexycb.synthetic)",
         "seed": int(seed),
         "description": "Adroit hand (not a human) grasping and lifting an embedded YCB primitive, simulated in "
                        "HerdDexYCB's physics; MANO-order joints are the hand's own points, seen by two virtual "

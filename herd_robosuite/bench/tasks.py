@@ -4,13 +4,13 @@
   mean keypoint error against the true keypoints (mm), mean hand-object
   penetration volume per frame (cm³), median solver seconds per frame — read
   from the retargeted state trajectories that ``scripts/make_synthetic_demos.py``
-  wrote with ``herd_robosuite.retarget`` (``--rerun-ik`` re-solves them here).
+  wrote with ``herd_robosuite.demos.retarget`` (``--rerun-ik`` re-solves them here).
 - **Solvability**: :func:`replay_demo` replays the retargeted states open loop as
   the hand's servo targets on the α = 0 robot (flexion pushed further as the demo's
   hand closes, so the fingers press); a scene counts when the episode succeeds by
   ``HerdDexYCB``'s criterion. The demonstrations are recorded from a simulated grasp
-  (``herd_robosuite.dexycb.synthetic``), so their goal is reachable by physics. The
-  issue also accepts a scripted grasp: ``herd_robosuite.scripted_grasp`` plays that
+  (``herd_robosuite.demos.dexycb.synthetic``), so their goal is reachable by physics. The
+  issue also accepts a scripted grasp: ``herd_robosuite.demos.scripted_grasp`` plays that
   grasp's own servo targets from each scene's first state (key ``scripted_grasp``),
   and ``replay_success_scenes`` counts the scenes where either succeeds
   (``replay_success_by`` says which).
@@ -36,7 +36,7 @@ def replay_demo(env, squeeze: float = REPLAY_SQUEEZE, perturb=None) -> dict:
     far the demo's hand has closed by then (mean flexion, 0 at the first frame, 1 at its
     largest), so the fingers press on the object as the demo's did.
     """
-    from herd_robosuite.handscene import QPOS_NAMES
+    from herd_robosuite.demos.handscene import QPOS_NAMES
 
     states = env.states
     flex = np.isin(QPOS_NAMES, REPLAY_FLEXION)
@@ -56,7 +56,7 @@ def replay_demo(env, squeeze: float = REPLAY_SQUEEZE, perturb=None) -> dict:
 
 def on_each_scene(run, scenes=None, target: str = "sawyer") -> dict:
     """``run(env)`` on each embedded scene's ``HerdDexYCB`` with the α = 0 robot of ``target``, by scene name."""
-    from herd_robosuite.evolution import make_env
+    from herd_robosuite.evolution.manager import make_env
     from herd_robosuite.tasks.scenes import scene_names
 
     out = {}
@@ -80,7 +80,7 @@ def ik_figures(rerun: bool = False) -> dict:
     for scene in list_scenes():
         truth = scene.load_states("true")
         if rerun:
-            from herd_robosuite.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
+            from herd_robosuite.demos.retarget import ROBOT_MOUNT_QUAT, RetargetConfig, load_object_mesh, retarget_sequence
 
             seq = scene.load_sequence()
             config = RetargetConfig(mount_quat_wxyz=ROBOT_MOUNT_QUAT)  # as scripts/make_synthetic_demos.py
@@ -101,11 +101,11 @@ def ik_figures(rerun: bool = False) -> dict:
 
 
 def step_ratios(steps: int = 300, chunks: int = 6) -> dict:
-    """Steps/s of HerdDexYCB over Lift, same robot and controller, interleaved (``herd_robosuite.throughput``)."""
+    """Steps/s of HerdDexYCB over Lift, same robot and controller, interleaved (``herd_robosuite.bench.throughput``)."""
     import robosuite
 
-    from herd_robosuite.evolution import controller_config, make_env
-    from herd_robosuite.throughput import step_ratio
+    from herd_robosuite.evolution.manager import controller_config, make_env
+    from herd_robosuite.bench.throughput import step_ratio
 
     pairs = {
         "herd_sawyer_alpha0": (lambda: make_env("HerdDexYCB", "sawyer", 0.0), lambda: make_env("Lift", "sawyer", 0.0)),
@@ -128,7 +128,7 @@ def step_ratios(steps: int = 300, chunks: int = 6) -> dict:
 def run(quick: bool = False, rerun_ik: bool = False) -> dict:
     from herd_robosuite.tasks.scenes import scene_names
 
-    from herd_robosuite.scripted_grasp import scripted_grasp
+    from herd_robosuite.demos.scripted_grasp import scripted_grasp
 
     result = ik_figures(rerun=rerun_ik)
     replay = replay_all()

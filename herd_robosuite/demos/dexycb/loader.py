@@ -31,7 +31,7 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation, Slerp
 
-from herd_robosuite.dexycb.schema import IDENTITY_POSE_Y, LABEL_FILE, MISSING_JOINT, ycb_class_of_id
+from herd_robosuite.demos.dexycb.schema import IDENTITY_POSE_Y, LABEL_FILE, MISSING_JOINT, ycb_class_of_id
 
 # HandOver-Sim plays DexYCB back at 0.04 s per frame (NOTES §3). DexYCB's
 # cameras capture at 30 fps: pass ``fps=30`` to keep capture time instead.

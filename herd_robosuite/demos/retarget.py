@@ -8,7 +8,7 @@ For every frame, minimise over the hand's 30 joint positions (6 elbow + 24 hand)
   ``adroit.KEYPOINTS``), ``h_k``: the human's tips and knuckles (MANO joints
   ``MANO_TIPS`` + ``MANO_KNUCKLES``), so the first term is the mean 3-D distance;
 * ``V``: the volume of intersection of the hand's collision geoms with the
-  object mesh at the frame's object pose (:mod:`herd_robosuite.penetration`,
+  object mesh at the frame's object pose (:mod:`herd_robosuite.demos.penetration`,
   manifold3d booleans), in cm^3 — C.1's penetration penalty;
 * ``w_wrist * (WRJ1^2 + WRJ0^2)`` (small): the 6 elbow joints already place
   the forearm anywhere, so the 2 wrist joints are redundant for the palm pose;
@@ -61,14 +61,14 @@ import trimesh
 from scipy.optimize import minimize
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.dexycb.loader import DexYCBSequence
-from herd_robosuite.dexycb.mirror import as_right_hand, mirror_mesh
-from herd_robosuite.dexycb.proportions import bone_lengths, calibration_factors, rescale_joints
-from herd_robosuite.dexycb.schema import MANO_JOINTS, MANO_KNUCKLES, MANO_TIPS
-from herd_robosuite.handscene import PALM_POINTS, QPOS_NAMES, HandScene
+from herd_robosuite.demos.dexycb.loader import DexYCBSequence
+from herd_robosuite.demos.dexycb.mirror import as_right_hand, mirror_mesh
+from herd_robosuite.demos.dexycb.proportions import bone_lengths, calibration_factors, rescale_joints
+from herd_robosuite.demos.dexycb.schema import MANO_JOINTS, MANO_KNUCKLES, MANO_TIPS
+from herd_robosuite.demos.handscene import PALM_POINTS, QPOS_NAMES, HandScene
 from herd_robosuite.models import adroit
-from herd_robosuite.penetration import M3_PER_CM3, PenetrationMeter
-from herd_robosuite.state_trajectory import StateTrajectory
+from herd_robosuite.demos.penetration import M3_PER_CM3, PenetrationMeter
+from herd_robosuite.demos.state_trajectory import StateTrajectory
 
 HUMAN_KEYPOINTS = tuple(MANO_TIPS) + tuple(MANO_KNUCKLES)  # same order as adroit.KEYPOINTS
 HUMAN_OTHER = tuple(i for i in range(len(MANO_JOINTS)) if i not in HUMAN_KEYPOINTS)  # wrist, PIPs, DIPs
@@ -445,7 +445,7 @@ def retarget_sequence(
 ) -> StateTrajectory:
     """Retarget a loaded DexYCB sequence to an Adroit state trajectory.
 
-    A left hand is mirrored into a right-hand scene first (:mod:`herd_robosuite.dexycb.mirror`:
+    A left hand is mirrored into a right-hand scene first (:mod:`herd_robosuite.demos.dexycb.mirror`:
     joints, object poses and mesh); the states say so (``extras["mirrored"]``, ``extras["mano_side"]``).
 
     ``object_mesh`` defaults to the sequence's ``textured_simple.obj``.

@@ -1,7 +1,7 @@
 """The geometry of DEPS's path search (HERD §3.3, supplementary D): neighbours, Jacobian, direction, step.
 
 Pure functions of arrays, so that every rule is tested on its own; the loop that
-uses them is :mod:`herd_robosuite.learning.evolve`.
+uses them is :mod:`herd_robosuite.evolution.evolve`.
 
 - :func:`neighbours`: robots ahead of ``alpha`` toward ``goal``, each coordinate
   advanced by a uniform fraction of the sample range ``r`` (never past the goal).

@@ -32,7 +32,7 @@ def _render_alphas(target, alpha_vectors, groups, width, height, camera, env_nam
     os.environ.setdefault("MUJOCO_GL", "egl")
     import mujoco
 
-    from herd_robosuite.evolution import make_env, set_alpha
+    from herd_robosuite.evolution.manager import make_env, set_alpha
 
     env = make_env(env_name, target, alpha_vectors[0])
     model, data = env.sim.model._model, env.sim.data._data

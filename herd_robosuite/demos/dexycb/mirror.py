@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from herd_robosuite.dexycb.loader import IDENTITY_POSE_Y, DexYCBSequence
+from herd_robosuite.demos.dexycb.loader import IDENTITY_POSE_Y, DexYCBSequence
 
 FLIP_Y = np.diag([1.0, -1.0, 1.0])  # the reflection in a frame's own coordinates (S above)
 FLIP_Y_4 = np.diag([1.0, -1.0, 1.0, 1.0])  # the same, as a 4x4 transform
@@ -99,7 +99,7 @@ def write_mirrored_sequence(sequence_dir: str | Path, out_root: str | Path, data
     import trimesh
     import yaml
 
-    from herd_robosuite.dexycb.loader import load_sequence
+    from herd_robosuite.demos.dexycb.loader import load_sequence
 
     seq_dir = Path(sequence_dir)
     root = Path(dataset_root) if dataset_root is not None else seq_dir.parent.parent

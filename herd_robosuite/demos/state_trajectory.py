@@ -26,7 +26,7 @@ Retargeted files add ``human_keypoints`` [F, 10, 3] (the fitted targets),
 ``object_valid`` [F] (the loader's masks) and ``object_mesh_kind`` (what the
 penetration term intersected: the mesh, or its convex hull if not watertight),
 ``mano_side`` (the recorded hand) and ``mirrored`` (True where a left hand was
-mirrored into a right-hand scene, :mod:`herd_robosuite.dexycb.mirror`).
+mirrored into a right-hand scene, :mod:`herd_robosuite.demos.dexycb.mirror`).
 
 **Fit quality.** A retargeted trajectory is *poor* when its mean keypoint fit
 exceeds ``MAX_KEYPOINT_FIT_M`` (10 mm) or any frame's hand-object intersection
@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.handscene import QPOS_NAMES
+from herd_robosuite.demos.handscene import QPOS_NAMES
 
 MAX_KEYPOINT_FIT_M = 0.010  # mean distance of the fitted keypoints to the human's
 MAX_PENETRATION_M3 = 1e-6  # 1 cm^3 of hand inside the object, in the worst frame

@@ -135,7 +135,7 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
 
     get_scene(scene)  # a scene that is not one says so before any policy is looked up for it
     if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it, where shipped
-        from herd_robosuite.learning.evolve import shipped_evolved
+        from herd_robosuite.evolution.evolve import shipped_evolved
 
         found = shipped_evolved(scene, robot.lower())
         if found is not None:

@@ -10,7 +10,7 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    3's two thirds: 8 of 12 episodes; rates are compared to three decimals) the
    round's policy optimisation is over and ``r`` shrinks by ``range_shrink``
    (0.995). Otherwise ``episodes`` more episodes run on robots drawn ahead of
-   ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.deps.neighbours`;
+   ``alpha`` toward the goal within ``r`` (:func:`herd_robosuite.evolution.deps.neighbours`;
    ``r`` starts at 0.03 per parameter, one ``linf`` step of Table 3's xi, so the
    drawn robots lie between ``alpha`` and the next robot), and one NPG step is
    taken on both sets (the robot itself is the neighbourhood's
@@ -23,7 +23,7 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
 2. **Jacobian** (``deps``). ``jacobian_samples`` (72) episodes on robots drawn the
    same way (the passing measurement's episodes are the first of them, at offset
    zero, so no episode is paid twice), and the least-squares slope of episode *success* (0/1) against
-   their offsets from ``alpha`` (:func:`herd_robosuite.deps.fit_jacobian`).
+   their offsets from ``alpha`` (:func:`herd_robosuite.evolution.deps.fit_jacobian`).
    Success, not return: the task's reward is the at-goal flag and episodes end on
    success, so a return measures the same thing with more noise.
    With ``jacobian="on-failure"`` (cheaper, its own rows in the results) it is
@@ -43,7 +43,7 @@ target robot), the policy, the sample range ``r``. One round at ``alpha``:
    draws had moved it 0.004 in 175,883 (README, Evolution). ``jacobian_actions`` says whether its episodes sample actions, as
    the gate does by default, or take the policy's mean (below).
 3. **Direction**: ``J/|J| + lam * (goal - alpha)/|goal - alpha|`` (lam = 1), every
-   coordinate toward its goal value only (:func:`herd_robosuite.deps.direction`).
+   coordinate toward its goal value only (:func:`herd_robosuite.evolution.deps.direction`).
    ``linear`` (REvolveR) uses the straight line: one scalar progress for all.
 4. **Step** ``alpha += xi * d/|d|`` with xi = 0.03, ``|.|`` the step metric:
    ``l2`` (default: a step of length xi in [0, 1]^D, 211 rounds along the line
@@ -161,7 +161,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from herd_robosuite import deps
+from herd_robosuite.evolution import deps
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
@@ -201,7 +201,7 @@ class EvolveConfig:
     :param target: ``"sawyer"`` or ``"jaco"``.
     :param method: ``deps``, ``linear``, ``finetune`` or ``scratch`` (module docstring).
     :param step: xi, the evolution step (Table 3: 0.03), in ``step_metric``.
-    :param step_metric: ``"l2"`` or ``"linf"`` (:mod:`herd_robosuite.deps`).
+    :param step_metric: ``"l2"`` or ``"linf"`` (:mod:`herd_robosuite.evolution.deps`).
     :param min_step: the smallest step of the step control (module docstring, step 4), in
         ``step_metric``; None: every step is ``step`` (Table 3).
     :param jacobian_samples: n, robots per Jacobian (Table 3: 72).
@@ -424,7 +424,7 @@ class Evolution:
     def _initial_policy(self, description) -> GaussianMLPPolicy:
         cfg = self.config
         if cfg.method == "scratch":
-            from herd_robosuite.expert import MIN_LOG_STD, exploration_log_std
+            from herd_robosuite.learning.expert import MIN_LOG_STD, exploration_log_std
 
             log_std = exploration_log_std(replace(self.factory, alpha=tuple(self.goal)))
             return GaussianMLPPolicy(description.obs_dim, description.act_dim, hidden_sizes=(32, 32),
@@ -433,7 +433,7 @@ class Evolution:
                                      action_layout=description.action_layout, seed=cfg.seed)
         path = cfg.initial_policy
         if path is None:
-            from herd_robosuite.expert import shipped_expert
+            from herd_robosuite.learning.expert import shipped_expert
 
             found = shipped_expert(self.scene, cfg.target)
             if found is None:
@@ -460,7 +460,7 @@ class Evolution:
         self.npg = NPG(self.policy, self.baseline, step_size=cfg.step_size, gamma=cfg.gamma, gae_lambda=cfg.gae_lambda)
         self.curriculum = None
         if cfg.method == "scratch":
-            from herd_robosuite.expert import curriculum_settings
+            from herd_robosuite.learning.expert import curriculum_settings
 
             self.curriculum = ReverseCurriculum(n_states=self.n_frames, seed=cfg.seed,
                                                 **curriculum_settings("reverse", self.n_frames))
@@ -847,7 +847,7 @@ class Evolution:
             "success_stock": None,
         }
         if cfg.stock_episodes and st.phase in ("done", "capped"):
-            from herd_robosuite.expert import evaluate
+            from herd_robosuite.learning.expert import evaluate
 
             stock = evaluate(self.scene, str(self.run_dir / POLICY), robot=cfg.target.capitalize(),
                              target=cfg.target, episodes=cfg.stock_episodes, workers=cfg.workers)
@@ -951,7 +951,7 @@ def draw_figures(run_dir) -> None:
     ``evolve`` draws them when it returns; a run that was killed keeps the last ones drawn, and
     this brings them up to date (``benchmarks/bench_evolution.py --report`` calls it).
     """
-    from herd_robosuite.learning.evolve_figures import plot_path, plot_progress
+    from herd_robosuite.evolution.figures import plot_path, plot_progress
     from herd_robosuite.models.space import load_space
 
     run_dir = Path(run_dir)
@@ -972,7 +972,7 @@ def render_run(run_dir) -> str | None:
     """
     import warnings
 
-    from herd_robosuite.learning.evolve_figures import render_path
+    from herd_robosuite.evolution.figures import render_path
 
     run_dir = Path(run_dir)
     _, meta = read_tensors(run_dir / CHECKPOINT, kind="evolution-checkpoint")

@@ -1,0 +1,1 @@
+"""Every figure the project measures, one module per area (``herd bench``)."""
