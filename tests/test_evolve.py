@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from herd_robosuite.evolution.evolve import (CHECKPOINT, PATH_COLUMNS, PROGRESS, config_from_preset, evolve, next_step,
-                                            passes)
+from herd_robosuite.evolution.evolve import CHECKPOINT, PROGRESS, config_from_preset, evolve, next_step, passes
+from herd_robosuite.evolution.path_file import PATH_COLUMNS
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
 
 CAP = 2500  # steps: a passed probe (one step of alpha) and one failed probe (one NPG update)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 import torch
 
-from herd_robosuite.evolution.evolve import PATH_COLUMNS, POLICY
+from herd_robosuite.evolution.evolve import POLICY
+from herd_robosuite.evolution.path_file import PATH_COLUMNS
 from herd_robosuite.learning.policies import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]

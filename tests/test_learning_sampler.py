@@ -11,9 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from herd_robosuite.learning.backends import WorkerDiedWarning, WorkerError
 from herd_robosuite.learning.envs import GymEnvFactory
 from herd_robosuite.learning.policies import GaussianMLPPolicy
-from herd_robosuite.learning.sampler import Sampler, WorkerDiedWarning, WorkerError
+from herd_robosuite.learning.sampler import Sampler
 
 from learning_envs import PointFactory, broken_factory
 

@@ -151,9 +151,7 @@ run follows the same path as an uninterrupted one.
 """
 from __future__ import annotations
 
-import csv
 import json
-import os
 import time
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
@@ -162,6 +160,7 @@ import numpy as np
 import torch
 
 from herd_robosuite.evolution import deps
+from herd_robosuite.evolution.path_file import write_path
 from herd_robosuite.learning.baseline import ValueBaseline
 from herd_robosuite.learning.curriculum import ReverseCurriculum
 from herd_robosuite.learning.hand_task import HERD, HandTaskFactory
@@ -806,7 +805,7 @@ class Evolution:
                     log.write({name: row.get(name, "") for name in PROGRESS_FIELDS})
                     scalars.write(row, st.batch - 1)
                     self.save_checkpoint()
-                    _write_path(self.run_dir / PATH, st.path, self.space.names, cfg.step)
+                    write_path(self.run_dir / PATH, st.path, self.space.names, cfg.step)
                     bar.set_postfix({"round": st.round, "|goal-a|": f"{row['distance']:.3f}",
                                      "success": f"{row['success_rate']:.2f}", "steps": st.steps})
                     bar.update(1)
@@ -894,36 +893,6 @@ def _farthest(alpha: np.ndarray, goal: np.ndarray, sample_range: float) -> np.nd
     return np.clip(alpha + sample_range * np.sign(goal - alpha), np.minimum(alpha, goal), np.maximum(alpha, goal))
 
 
-PATH_COLUMNS = ("round", "success", "steps", "wall_s", "failed_probe", "step")  # then one column per parameter
-
-
-def _write_path(path: Path, rows: list, names: list[str], step: float) -> None:
-    """The alpha path, one row per round (alpha, the success that passed it, the steps spent so far, the
-    step taken from it: ``step`` for rounds of a checkpoint that predates the column, empty at the goal); atomic."""
-    tmp = path.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(list(PATH_COLUMNS) + list(names))
-        for row in rows:
-            taken = row.get("step", step if row["alpha"] != [1.0] * len(names) else None)
-            writer.writerow([row["round"], row["success"], row["steps"], round(row["wall_s"], 2),
-                             int(row["failed_probe"]), "" if taken is None else f"{taken:.6g}"]
-                            + [f"{a:.6f}" for a in row["alpha"]])
-    os.replace(tmp, path)
-
-
-def evolved_dir(scene: str, target: str) -> Path:
-    """Where the shipped evolved policy of ``scene`` for ``target`` lives (beside the experts)."""
-    from herd_robosuite.tasks.scenes import DEMO_ROOT
-
-    return DEMO_ROOT.parent / "evolved" / scene / target
-
-
-def shipped_evolved(scene: str, target: str) -> Path | None:
-    path = evolved_dir(scene, target) / POLICY
-    return path if path.is_file() else None
-
-
 def ship_evolved(run_dir, command: str) -> Path:
     """Install a finished run's policy, summary and figures as its scene's evolved policy for its target.
 
@@ -936,6 +905,8 @@ def ship_evolved(run_dir, command: str) -> Path:
     if summary["status"] != "done":
         raise ValueError(f"{run_dir} did not finish on the target robot (status {summary['status']!r}); "
                          "only a finished evolution is shipped")
+    from herd_robosuite.learning.expert import evolved_dir
+
     out = evolved_dir(summary["scene"], summary["target"])
     out.mkdir(parents=True, exist_ok=True)
     for name in (POLICY, PATH, PROGRESS, "learning_curve.png", "path.png", "visited.png"):

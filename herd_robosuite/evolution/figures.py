@@ -97,7 +97,7 @@ def plot_runs(paths: dict, out, title: str = "", ends: dict | None = None) -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from herd_robosuite.evolution.evolve import PATH_COLUMNS
+    from herd_robosuite.evolution.path_file import PATH_COLUMNS
     from herd_robosuite.learning.logging_utils import read_csv
 
     fig, ax = plt.subplots(figsize=(9, 4.5))

@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HAND, HERD, SERVO_TARGETS_KEY, HandTaskFactory
+from herd_robosuite.learning.hand_env import SERVO_TARGETS_KEY
+from herd_robosuite.learning.hand_task import ADAPTED_ROBOTS, HAND, HERD, HandTaskFactory
 from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.models.space import load_space
 from herd_robosuite.tasks.scenes import DEMO_ROOT, get_scene
@@ -52,6 +53,18 @@ def expert_dir(scene: str, target: str = "sawyer") -> Path:
 def shipped_expert(scene: str, target: str = "sawyer") -> Path | None:
     """The shipped expert policy of ``scene`` for ``target``'s α = 0 robot, or None."""
     path = expert_dir(scene, target) / "policy.safetensors"
+    return path if path.is_file() else None
+
+
+def evolved_dir(scene: str, target: str) -> Path:
+    """Where the shipped evolved policy of ``scene`` for ``target`` lives (beside the experts;
+    ``herd evolve --ship`` installs it there)."""
+    return DEMO_ROOT.parent / "evolved" / scene / target
+
+
+def shipped_evolved(scene: str, target: str) -> Path | None:
+    """The policy evolved from the expert to ``target``'s stock robot, if one is shipped."""
+    path = evolved_dir(scene, target) / "policy.safetensors"
     return path if path.is_file() else None
 
 
@@ -135,8 +148,6 @@ def evaluate(scene: str, policy: str | None = None, *, robot: str = HAND, target
 
     get_scene(scene)  # a scene that is not one says so before any policy is looked up for it
     if policy is None and robot in ADAPTED_ROBOTS:  # the stock robot: the policy evolved to it, where shipped
-        from herd_robosuite.evolution.evolve import shipped_evolved
-
         found = shipped_evolved(scene, robot.lower())
         if found is not None:
             policy, target = str(found), robot.lower()

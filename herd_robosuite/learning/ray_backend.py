@@ -11,6 +11,7 @@ from __future__ import annotations
 import collections
 import warnings
 
+from herd_robosuite.learning.backends import WorkerDiedWarning, WorkerError
 from herd_robosuite.learning.rollout import EpisodeRunner
 
 
@@ -53,7 +54,8 @@ class _RayRunner:
 
 
 class RayPool:
-    """``n_workers`` Ray actors; starts a local Ray instance if none is running."""
+    """``n_workers`` Ray actors (a :class:`~herd_robosuite.learning.backends.WorkerPool`); starts a local
+    Ray instance if none is running."""
 
     def __init__(self, env_factory, n_workers: int):
         self.ray = _import_ray()
@@ -76,8 +78,6 @@ class RayPool:
 
     def sample(self, plan, params, max_deaths_per_episode: int) -> None:
         ray = self.ray
-        from herd_robosuite.learning.sampler import WorkerDiedWarning, WorkerError
-
         ray.get([a.set_actor.remote(params) for a in self.actors])
         in_flight: dict = {}  # object ref -> (actor, request)
         retry: collections.deque = collections.deque()

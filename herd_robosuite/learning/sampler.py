@@ -35,20 +35,13 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
+from herd_robosuite.learning.backends import WorkerDiedWarning, WorkerError, WorkerPool
 from herd_robosuite.learning.rollout import EnvDescription, Episode, EpisodeRequest, EpisodeRunner
 
-__all__ = ["Sampler", "Episode", "WorkerError", "WorkerDiedWarning", "default_workers", "episode_seeds"]
+__all__ = ["Sampler", "Episode", "default_workers", "episode_seeds"]
 
 BACKENDS = ("process", "serial", "ray")
 _THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
-
-
-class WorkerError(RuntimeError):
-    """The env raised inside a worker, or a worker could not start."""
-
-
-class WorkerDiedWarning(RuntimeWarning):
-    """A worker process died; it was replaced and its episode re-run."""
 
 
 def default_workers() -> int:
@@ -206,7 +199,7 @@ class Sampler:
         self._closed = False
         self._runner: EpisodeRunner | None = None
         self._workers: list[_Worker] = []
-        self._ray = None
+        self._ray: WorkerPool | None = None
         if backend == "serial":
             self._runner = EpisodeRunner(env_factory)
             self.description = self._runner.describe()
@@ -411,7 +404,7 @@ class Sampler:
 
 
 class _Plan:
-    """Which episodes to run, and when enough have finished; shared by the backends."""
+    """Which episodes to run, and when enough have finished (a :class:`~herd_robosuite.learning.backends.EpisodePlan`)."""
 
     def __init__(self, n_episodes, min_steps, seed, horizon, deterministic, random_actions, episode_start,
                  episode_alpha=None):

@@ -19,7 +19,7 @@ Observations, in the alpha = 1 robot's order:
   velocity; each synchronised joint reads the stock joint it becomes
   (``stock_joint`` in the space), which places its finger identically;
 - ``hand_servo_targets``: integrated from the policy's hand actions exactly as
-  :class:`~herd_robosuite.learning.hand_task.HandTaskEnv` does on the alpha = 1
+  :class:`~herd_robosuite.learning.hand_env.HandTaskEnv` does on the alpha = 1
   robot (they move nothing there either).
 
 Actions: the arm's part goes to the stock arm's controller as it is (the same
@@ -45,7 +45,7 @@ import numpy as np
 from gymnasium import spaces
 
 from herd_robosuite.demos.handscene import QPOS_NAMES
-from herd_robosuite.learning.hand_task import SERVO_RATE, SERVO_TARGETS_KEY, HandTaskEnv
+from herd_robosuite.learning.hand_env import SERVO_RATE, SERVO_TARGETS_KEY, HandTaskEnv
 from herd_robosuite.learning.idle import IdleParts
 from herd_robosuite.models.morph import sync_specs
 from herd_robosuite.models.space import load_space
