@@ -1,7 +1,8 @@
-"""The ``herd`` command line.
+"""herd: learn a manipulation skill on a human-like hand from a demonstration, then carry it to a robot.
 
-Each command group lives in its own module that exposes ``register(subparsers)``;
-this file only lists those modules, so adding a command never edits another's.
+Each stage's commands live in their own module under ``commands/``, which
+exposes ``register(subparsers)``; this file only lists those modules, in the
+order a user meets them, so adding a command never edits another's.
 """
 from __future__ import annotations
 
@@ -14,12 +15,12 @@ from herd_robosuite.utils.quiet import mujoco_warnings_to_stderr
 
 # Modules that add sub-commands; each defines ``register(subparsers)``.
 COMMAND_MODULES = [
-    "herd_robosuite.commands.bench",  # first: the others add ``herd bench`` targets to it
-    "herd_robosuite.commands.models",
-    "herd_robosuite.commands.dexycb",
-    "herd_robosuite.commands.learning",
-    "herd_robosuite.commands.evolve",
-    "herd_robosuite.commands.reach",
+    "herd_robosuite.commands.demos",  # scenes, retarget
+    "herd_robosuite.commands.learning",  # train-expert, evaluate
+    "herd_robosuite.commands.evolution",  # evolve
+    "herd_robosuite.commands.models",  # space, check, render
+    "herd_robosuite.commands.reach",  # reach train | evaluate | select | follow
+    "herd_robosuite.commands.bench",  # last: the others declare its areas
 ]
 
 

@@ -1,25 +1,30 @@
-"""``herd bench <target>``: one sub-parser that several command modules add benchmark targets to.
+"""``herd bench <area>``: the measurements, one area per stage, each against stock robosuite where it can be.
 
-A module calls :func:`add_bench_target` from its ``register(subparsers)``; this
-module is registered first (``COMMAND_MODULES``) so the ``bench`` parser exists.
+Each stage's command module declares its areas with :func:`add_bench_target`
+while it registers its own commands; this module, registered last
+(``COMMAND_MODULES``), turns them into ``herd bench``'s sub-commands, so that
+``herd --help`` lists the pipeline's commands first.
 """
 from __future__ import annotations
 
-_BENCH = {"parser": None}
+_TARGETS: list[tuple] = []  # (name, help, func, configure), in the order the stages declared them
+
+
+def add_bench_target(name: str, help: str, func, configure=None) -> None:
+    """Declare ``herd bench <name>`` running ``func(args)``; ``configure(parser)`` adds its options
+    (``--json`` is added for every area)."""
+    if any(existing[0] == name for existing in _TARGETS):
+        return  # the parser is being built again in this process (tests build it many times)
+    _TARGETS.append((name, help, func, configure))
 
 
 def register(subparsers) -> None:
-    bench = subparsers.add_parser("bench", help="benchmarks printing the figures the issues name")
-    _BENCH["parser"] = bench.add_subparsers(dest="bench_target", required=True)
-
-
-def add_bench_target(name: str, help: str, func, configure=None):
-    """Add ``herd bench <name>`` running ``func(args)``; ``configure(parser)`` adds its options. ``--json`` is added here."""
-    if _BENCH["parser"] is None:
-        raise RuntimeError("herd_robosuite.commands.bench must be registered before modules that add bench targets")
-    p = _BENCH["parser"].add_parser(name, help=help)
-    if configure is not None:
-        configure(p)
-    p.add_argument("--json", action="store_true", help="one JSON line")
-    p.set_defaults(func=func)
-    return p
+    bench = subparsers.add_parser(
+        "bench", help="measure speed and quality: in-place robot updates, the tasks, the sampler")
+    areas = bench.add_subparsers(dest="bench_target", required=True)
+    for name, help_text, func, configure in _TARGETS:
+        p = areas.add_parser(name, help=help_text)
+        if configure is not None:
+            configure(p)
+        p.add_argument("--json", action="store_true", help="one JSON line")
+        p.set_defaults(func=func)

@@ -106,7 +106,7 @@ def register(subparsers) -> None:
     from herd_robosuite.learning.hand_task import HAND, HERD, STOCK_ROBOTS
     from herd_robosuite.models.space import TARGETS
 
-    tr = subparsers.add_parser("train-expert", help="train the expert on the hand (NPG + reverse curriculum from the demo)")
+    tr = subparsers.add_parser("train-expert", help="train the expert policy on the hand from its demonstration (NPG, reverse curriculum)")
     tr.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
     tr.add_argument("--target", default="sawyer", choices=TARGETS, help="whose alpha = 0 robot (default sawyer)")
     tr.add_argument("--curriculum", default="reverse", choices=CURRICULA,
@@ -138,7 +138,7 @@ def register(subparsers) -> None:
     tr.add_argument("--json", action="store_true", help="one JSON line (and no progress bar)")
     tr.set_defaults(func=_train_expert)
 
-    ev = subparsers.add_parser("evaluate", help="success of a policy on a scene's task, any robot at any alpha")
+    ev = subparsers.add_parser("evaluate", help="measure a policy's success on a scene: on the hand, an evolving robot at any alpha, or a stock robot")
     ev.add_argument("--policy", help="saved policy (.safetensors); default: on Sawyer/Jaco the scene's shipped evolved "
                                      "policy where there is one, else the scene's shipped expert")
     ev.add_argument("--scene", required=True, help="embedded scene (see `herd scenes`) or DexYCB sequence folder")
@@ -156,12 +156,14 @@ def register(subparsers) -> None:
     ev.add_argument("--json", action="store_true")
     ev.set_defaults(func=_evaluate)
 
-    parser = add_bench_target("sampler", "sampler throughput: policy in the loop vs random actions, N workers vs one process",
-                              _bench_sampler)
-    parser.add_argument("--env", default="lift",
-                        help=f"env to step: {ENV_FORMS} (default 'lift': robosuite Lift with Panda)")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    parser.add_argument("--episodes", type=int, default=8, help="episodes per measured batch (default 8)")
-    parser.add_argument("--horizon", type=int, default=100, help="steps per episode (default 100)")
-    parser.add_argument("--repeats", type=int, default=5, help="interleaved measurements per figure (default 5)")
-    parser.add_argument("--seed", type=int, default=0)
+    def configure(parser):
+        parser.add_argument("--env", default="lift",
+                            help=f"env to step: {ENV_FORMS} (default 'lift': robosuite Lift with Panda)")
+        parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+        parser.add_argument("--episodes", type=int, default=8, help="episodes per measured batch (default 8)")
+        parser.add_argument("--horizon", type=int, default=100, help="steps per episode (default 100)")
+        parser.add_argument("--repeats", type=int, default=5, help="interleaved measurements per figure (default 5)")
+        parser.add_argument("--seed", type=int, default=0)
+
+    add_bench_target("sampler", "sampler throughput: the policy in the loop against random actions, N worker "
+                     "processes against one", _bench_sampler, configure)

@@ -31,10 +31,10 @@ def shipped_policy(robot: str, seed: int = 0, task: str = "stationary") -> Path:
 
 
 def register(subparsers) -> None:
-    reach = subparsers.add_parser("reach", help="reach a target while avoiding an obstacle; follow a recorded hand")
+    reach = subparsers.add_parser("reach", help="robot arms that reach around an obstacle and follow recorded human motion")
     sub = reach.add_subparsers(dest="reach_command", required=True)
 
-    train = sub.add_parser("train", help="train a policy with Stable-Baselines3")
+    train = sub.add_parser("train", help="train a reaching or following policy (Stable-Baselines3)")
     train.add_argument("--robot", choices=ROBOTS, default="arm5")
     train.add_argument("--algo", default="ppo", help="ppo, td3, sac, ddpg, a2c or trpo (ACKTR's stand-in)")
     train.add_argument("--seed", type=int, default=0)
@@ -89,7 +89,7 @@ def register(subparsers) -> None:
     train.add_argument("--json", action="store_true")
     train.set_defaults(func=_train)
 
-    evaluate = sub.add_parser("evaluate", help="Table I: target error and clearance over random goals")
+    evaluate = sub.add_parser("evaluate", help="measure a policy's distance to random goals and its clearance from the obstacle")
     evaluate.add_argument("--policy", help="policy file (default: the shipped PPO policy of --robot)")
     evaluate.add_argument("--robot", choices=ROBOTS, help="robot of the shipped policy (default arm5)")
     evaluate.add_argument("--goals", type=int, default=100)
@@ -98,7 +98,7 @@ def register(subparsers) -> None:
     evaluate.add_argument("--json", action="store_true")
     evaluate.set_defaults(func=_evaluate)
 
-    select = sub.add_parser("select", help="pick a run's best checkpoint on validation goals")
+    select = sub.add_parser("select", help="pick a training run's best checkpoint on validation goals")
     select.add_argument("--run", required=True, help="run folder of `herd reach train` (its --out)")
     select.add_argument("--goals", type=int, default=300, help="validation goals per candidate")
     select.add_argument("--seed", type=int, default=None, help="first validation goal seed (default 10000000)")
@@ -106,7 +106,7 @@ def register(subparsers) -> None:
     select.add_argument("--json", action="store_true")
     select.set_defaults(func=_select)
 
-    follow = sub.add_parser("follow", help="follow a motion-capture marker while avoiding the obstacle")
+    follow = sub.add_parser("follow", help="make the arm follow a motion-capture marker around the obstacle, beside what the arm can physically do")
     source = follow.add_mutually_exclusive_group(required=True)
     source.add_argument("--c3d", help="C3D recording")
     source.add_argument("--csv", help="CSV recording: time, <marker>_x, <marker>_y, <marker>_z columns")

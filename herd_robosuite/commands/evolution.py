@@ -52,7 +52,7 @@ def register(subparsers) -> None:
     from herd_robosuite.models.space import TARGETS
 
     ev = subparsers.add_parser(
-        "evolve", help="carry the hand's expert along a path of robots to the target robot (DEPS and baselines)",
+        "evolve", help="carry the expert from the hand to a stock robot, training it on every robot on the way (DEPS or a baseline)",
         description="Evolve the hand into the target robot while training the policy on every robot on the way. "
                     "Settings default to the preset's; any option given overrides it.")
     ev.add_argument("--scene", help="embedded scene (see `herd scenes`) or DexYCB folder (default: the default scene)")

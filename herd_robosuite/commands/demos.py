@@ -6,11 +6,11 @@ from pathlib import Path
 
 
 def register(subparsers) -> None:
-    scenes = subparsers.add_parser("scenes", help="list the embedded DexYCB scenes (object, demonstration, states)")
+    scenes = subparsers.add_parser("scenes", help="list the demonstrations shipped with the package (object, recording, retargeted states)")
     scenes.add_argument("--json", action="store_true", help="one JSON line")
     scenes.set_defaults(func=_scenes)
 
-    rt = subparsers.add_parser("retarget", help="retarget a DexYCB sequence's hand joints onto the Adroit hand (IK)")
+    rt = subparsers.add_parser("retarget", help="fit the Adroit hand to a DexYCB recording's hand (IK), giving the states a task starts from")
     rt.add_argument("sequence", help="embedded scene name (see `herd scenes`) or a DexYCB sequence folder")
     rt.add_argument("--out", help="state trajectory .npz (default: <sequence>/retargeted_states.npz)")
     rt.add_argument("--figure", help="also save a Figure-4-like PNG here (needs MUJOCO_GL=egl without a display)")
@@ -33,7 +33,7 @@ def register(subparsers) -> None:
         p.add_argument("--quick", action="store_true", help="fewer steps in the throughput comparison")
         p.add_argument("--rerun-ik", action="store_true", help="re-solve the IK of every shipped demo (minutes)")
 
-    add_bench_target("tasks", "IK figures, demo replay on the hand, HerdDexYCB step throughput vs Lift", _bench_tasks, configure)
+    add_bench_target("tasks", "retargeting fit and speed, the demo replayed on the hand, HerdDexYCB steps/s against Lift", _bench_tasks, configure)
 
 
 def _bench_tasks(args) -> int:
