@@ -1,4 +1,4 @@
-"""``herd reach train|evaluate|select|follow``: reach with obstacle avoidance and hand following."""
+"""``herd reach train|evaluate|select|compare|follow``: reach with obstacle avoidance and hand following."""
 from __future__ import annotations
 
 import argparse
@@ -106,6 +106,29 @@ def register(subparsers) -> None:
     select.add_argument("--json", action="store_true")
     select.set_defaults(func=_select)
 
+    compare = sub.add_parser(
+        "compare", help="run the reach paper's comparisons at a stated budget: algorithms, experience copy, observation",
+        description="Train and measure every run of a comparison that has no result row yet (resumable: run the same "
+                    "command again after a stop), one row per run as soon as it finishes; 'speed' measures each "
+                    "algorithm's steps/s first, 'report' draws the figures from the results.")
+    compare.add_argument("what", choices=("algorithms", "copy", "observation", "speed", "report"))
+    compare.add_argument("--robot", choices=ROBOTS, default="arm5")
+    compare.add_argument("--steps", type=int, default=None,
+                         help="environment steps per run (default 1,000,000; speed: 20,000 per algorithm)")
+    compare.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="seeds of PPO, A2C and TRPO")
+    compare.add_argument("--off-policy-seeds", type=int, nargs="+", default=[0], help="seeds of TD3, SAC and DDPG")
+    compare.add_argument("--learning-starts", type=int, default=25_000,
+                         help="random steps before an off-policy method learns (Table IV: 25,000)")
+    compare.add_argument("--only", help="run only the runs whose name contains this (e.g. td3), to share the work "
+                                        "between processes")
+    compare.add_argument("--runs", default="runs/reach/compare", help="where the runs' folders go")
+    compare.add_argument("--results", default="benchmarks/results/reach_compare",
+                         help="where the rows, curves and figures go")
+    compare.add_argument("--background", action="store_true",
+                         help="detach and log to RUNS/WHAT.log; the command prints the process id and the log")
+    compare.add_argument("--json", action="store_true")
+    compare.set_defaults(func=_compare)
+
     follow = sub.add_parser("follow", help="make the arm follow a motion-capture marker around the obstacle, beside what the arm can physically do")
     source = follow.add_mutually_exclusive_group(required=True)
     source.add_argument("--c3d", help="C3D recording")
@@ -203,6 +226,56 @@ def _evaluate(args: argparse.Namespace) -> int:
     seed = EVAL_SEED if args.seed is None else args.seed
     emit(evaluate(policy, n_goals=args.goals, seed=seed, collisions=args.collisions, progress=not args.json),
          args.json)
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from herd_robosuite.cli import emit
+
+    if args.background:
+        return _detach(args)
+    if args.what == "report":
+        from herd_robosuite.reach.compare_figures import report
+
+        emit(report(args.results), args.json)
+        return 0
+    if args.steps is not None and args.steps < 1000:
+        raise ValueError(f"--steps must be at least 1000, got {args.steps}")
+    if args.what == "speed":
+        import json
+
+        from herd_robosuite.reach.compare import write_json, measure_speed
+
+        result = measure_speed(args.robot, steps=args.steps or 20_000, runs_dir=Path(args.runs) / "speed",
+                               progress=not args.json)
+        write_json(Path(args.results) / "speed.json", result)
+        emit(result if args.json else {algo: json.dumps(row) for algo, row in result["algorithms"].items()},
+             args.json)
+        return 0
+    from herd_robosuite.reach.compare import Budget, run_comparison
+
+    budget = Budget(steps=args.steps or 1_000_000, seeds=tuple(args.seeds), off_policy_seeds=tuple(args.off_policy_seeds),
+                    learning_starts=args.learning_starts)
+    data = run_comparison(args.what, args.robot, budget, runs_dir=args.runs, results_dir=args.results, only=args.only,
+                          progress=not args.json)
+    emit({"comparison": args.what, "rows": len(data["rows"]), "results": str(Path(args.results) / f"{args.what}.json")},
+         args.json)
+    return 0
+
+
+def _detach(args: argparse.Namespace) -> int:
+    """Start the same command again, detached from this terminal, logging to a file."""
+    import subprocess
+
+    from herd_robosuite.cli import emit
+
+    argv = [a for a in sys.argv[1:] if a != "--background"]
+    log = Path(args.runs) / f"{args.what}{'_' + args.only if args.only else ''}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a") as handle:
+        process = subprocess.Popen([sys.executable, "-m", "herd_robosuite.cli", *argv], stdout=handle,
+                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
+    emit({"pid": process.pid, "log": str(log), "resume": "run the same command again"}, args.json)
     return 0
 
 
