@@ -119,8 +119,9 @@ def register(subparsers) -> None:
     compare.add_argument("--off-policy-seeds", type=int, nargs="+", default=[0], help="seeds of TD3, SAC and DDPG")
     compare.add_argument("--learning-starts", type=int, default=25_000,
                          help="random steps before an off-policy method learns (Table IV: 25,000)")
-    compare.add_argument("--only", help="run only the runs whose name contains this (e.g. td3), to share the work "
-                                        "between processes")
+    compare.add_argument("--only", nargs="+", metavar="PART",
+                         help="run only the runs whose name contains one of these (e.g. td3 sac ddpg), to share a "
+                              "comparison between processes")
     compare.add_argument("--runs", default="runs/reach/compare", help="where the runs' folders go")
     compare.add_argument("--results", default="benchmarks/results/reach_compare",
                          help="where the rows, curves and figures go")
@@ -256,7 +257,8 @@ def _compare(args: argparse.Namespace) -> int:
 
     budget = Budget(steps=args.steps or 1_000_000, seeds=tuple(args.seeds), off_policy_seeds=tuple(args.off_policy_seeds),
                     learning_starts=args.learning_starts)
-    data = run_comparison(args.what, args.robot, budget, runs_dir=args.runs, results_dir=args.results, only=args.only,
+    data = run_comparison(args.what, args.robot, budget, runs_dir=args.runs, results_dir=args.results,
+                          only=None if args.only is None else tuple(args.only),
                           progress=not args.json)
     emit({"comparison": args.what, "rows": len(data["rows"]), "results": str(Path(args.results) / f"{args.what}.json")},
          args.json)
@@ -270,7 +272,7 @@ def _detach(args: argparse.Namespace) -> int:
     from herd_robosuite.cli import emit
 
     argv = [a for a in sys.argv[1:] if a != "--background"]
-    log = Path(args.runs) / f"{args.what}{'_' + args.only if args.only else ''}.log"
+    log = Path(args.runs) / f"{args.what}{'_' + '_'.join(args.only) if args.only else ''}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     with log.open("a") as handle:
         process = subprocess.Popen([sys.executable, "-m", "herd_robosuite.cli", *argv], stdout=handle,

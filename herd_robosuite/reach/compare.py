@@ -216,11 +216,11 @@ def _machine() -> dict:
 # ----------------------------------------------------------------- running
 def run_comparison(comparison: str, robot: str = "arm5", budget: Budget | None = None, *,
                    runs_dir: str | Path = "runs/reach/compare", results_dir: str | Path = "benchmarks/results/reach_compare",
-                   only: str | None = None, progress: bool = True) -> dict:
+                   only: str | tuple[str, ...] | None = None, progress: bool = True) -> dict:
     """Train and measure every run of ``comparison`` that has no row yet; return the results.
 
-    :param only: run just the runs whose name contains this (e.g. ``"ppo"``), so that
-        two processes can share a comparison's runs; each row is added under a lock.
+    :param only: run just the runs whose name contains this, or one of these (e.g. ``("td3", "sac")``),
+        so that two processes can share a comparison's runs; each row is added under a lock.
     """
     from tqdm.auto import tqdm
 
@@ -228,7 +228,8 @@ def run_comparison(comparison: str, robot: str = "arm5", budget: Budget | None =
     runs_dir, results_dir = Path(runs_dir) / comparison, Path(results_dir)
     with _locked(results_dir, comparison):
         data = _start_results(results_dir, comparison, robot, budget)
-    todo = [spec for spec in plan(comparison, budget) if only is None or only in spec.name]
+    only = (only,) if isinstance(only, str) else only
+    todo = [spec for spec in plan(comparison, budget) if only is None or any(part in spec.name for part in only)]
     done = {row["name"] for row in data["rows"]}
     bar = tqdm(total=len(todo), initial=sum(s.name in done for s in todo), unit="run", desc=comparison,
                disable=not progress, dynamic_ncols=True)
