@@ -175,7 +175,7 @@ def read_results(results_dir: Path, comparison: str) -> dict | None:
 def _locked(results_dir: Path, comparison: str):
     """Hold the comparison's lock while its results are read and rewritten, so that two
     processes sharing a comparison (``only=``) never drop each other's rows."""
-    lock = Path(results_dir) / f".{comparison}.lock"
+    lock = Path(results_dir) / f"{comparison}.json.lock"
     lock.parent.mkdir(parents=True, exist_ok=True)
     with lock.open("w") as handle:
         fcntl.flock(handle, fcntl.LOCK_EX)
