@@ -12,7 +12,8 @@ SCENE = "008_pudding_box_synthetic"
 
 
 def _files(tmp_path):
-    """Damaged inputs: a text file posing as a policy, damaged checkpoints, a bad CSV, an empty scene folder."""
+    """Damaged inputs: a text file posing as a policy, damaged checkpoints, a bad CSV, an empty scene folder,
+    a comparison's results file cut short."""
     junk = tmp_path / "junk.safetensors"
     junk.write_text("not a policy\n")
     run = tmp_path / "run"
@@ -23,6 +24,7 @@ def _files(tmp_path):
     csv.write_text("time,wrist_x,wrist_y,wrist_z\n0,1,2,3\n0,1,2,x\n")
     scene = tmp_path / "scene"
     scene.mkdir()
+    (tmp_path / "observation.json").write_text('{"rows": [')  # a comparison's results, cut short
     return dict(junk=junk, run=run, csv=csv, scene=scene)
 
 
@@ -50,6 +52,10 @@ CASES = {
     "follow a CSV with a non-numeric cell": lambda f: ["reach", "follow", "--csv", str(f["csv"]), "--marker", "wrist",
                                                        "--no-video"],
     "follow a missing recording": lambda f: ["reach", "follow", "--c3d", str(f["scene"] / "none.c3d"), "--no-video"],
+    "compare with too few steps": lambda f: ["reach", "compare", "copy", "--steps", "10", "--json",
+                                             "--results", str(f["scene"] / "compare")],
+    "compare into a damaged results file": lambda f: ["reach", "compare", "observation", "--json",
+                                                      "--results", str(f["junk"].parent)],
     "unknown command": lambda f: ["evolv"],
 }
 
@@ -62,6 +68,8 @@ SAYS = {
     "evolve with a negative step": "step",
     "evolve with no exploration": "exploration_scale",
     "render alphas not numbers": "half",
+    "compare with too few steps": "at least 1000",
+    "compare into a damaged results file": "observation.json is not a comparison results file",
 }
 
 

@@ -85,11 +85,17 @@ def test_a_damaged_results_file_is_reported_not_half_read(tmp_path):
         read_results(tmp_path, "copy")
 
 
-def test_experience_copy_needs_its_stage_policy(tmp_path):
+def test_experience_copy_continues_a_stage_kept_with_the_results_on_another_machine(tmp_path):
     results = tmp_path / "results"
-    with pytest.raises(FileNotFoundError, match="ppo_seed0_stationary"):
+    with pytest.raises(FileNotFoundError, match="ppo_seed0_plane"):
         run_comparison("copy", "arm5", TINY, runs_dir=tmp_path / "runs", results_dir=results,
-                       only="ppo_seed0_arc_copy", progress=False)
+                       only="ppo_seed0_stationary", progress=False)
+    run_comparison("copy", "arm5", TINY, runs_dir=tmp_path / "runs", results_dir=results, only="ppo_seed0_plane",
+                   progress=False)
+    assert (results / "curves" / "copy" / "ppo_seed0_plane.safetensors").is_file()
+    data = run_comparison("copy", "arm5", TINY, runs_dir=tmp_path / "elsewhere", results_dir=results,
+                          only="ppo_seed0_stationary", progress=False)  # the plane run's folder is not there
+    assert [r["name"] for r in data["rows"]] == ["ppo_seed0_plane", "ppo_seed0_stationary"]
 
 
 def test_experience_copy_continues_the_stage_policies(tmp_path):

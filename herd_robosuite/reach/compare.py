@@ -16,8 +16,10 @@ seed). :func:`run_comparison` trains the runs that have no row yet, one at a tim
 and appends each run's row to ``<results>/<comparison>.json`` as soon as it is
 measured, with its learning curve beside it (``curves/<name>.csv``). A stopped
 comparison resumes where it stopped: finished rows are kept, a run cut short
-starts again. The budget is written into the results, and a comparison refuses
-to mix rows of two budgets.
+starts again. The policies of experience copy's sub-task-1 stages are kept with
+the results too, so that the arc run continuing one can start on another
+machine. The budget is written into the results, and a comparison refuses to
+mix rows of two budgets.
 
 A row holds Table I's measure (the final fingertip-to-target error over 100 fixed
 goals, mean action), the deterministic policy's episode reward on 10 fixed
@@ -32,6 +34,7 @@ import csv
 import fcntl
 import json
 import os
+import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -254,11 +257,15 @@ def _train_and_measure(spec: RunSpec, robot: str, budget: Budget, runs_dir: Path
     run_dir = runs_dir / spec.name
     init_policy = None
     if spec.continues is not None:
-        init_policy = runs_dir / spec.continues / "policy.safetensors"
-        if not init_policy.is_file():
-            raise FileNotFoundError(f"{spec.name} continues {spec.continues}, whose policy {init_policy} is missing; "
-                                    "run the comparison from its start (its rows are kept)")
+        init_policy = _stage_policy(runs_dir, curves_dir, spec.continues)
+        if init_policy is None:
+            raise FileNotFoundError(f"{spec.name} continues {spec.continues}, whose policy is neither in "
+                                    f"{runs_dir / spec.continues} nor kept in {curves_dir}; move its row out of the "
+                                    "results to train it again")
     summary = train(spec.train_config(robot, budget, run_dir, None if init_policy is None else str(init_policy)))
+    curves_dir.mkdir(parents=True, exist_ok=True)
+    if spec.stage:  # kept with the results, so that the run continuing it can start on another machine
+        shutil.copy2(run_dir / "policy.safetensors", curves_dir / f"{spec.name}.safetensors")
     row = measure(spec, run_dir / "policy.safetensors")
     row.update(steps=summary["steps"], wall_s=summary["wall_time_s"],
                training_steps_per_s=summary["training_steps_per_s"], stopped_early=summary["stopped_by_time_budget"])
@@ -268,6 +275,14 @@ def _train_and_measure(spec: RunSpec, robot: str, budget: Budget, runs_dir: Path
     if spec.seed == 0 and spec.task == "stationary" and not spec.stage and not spec.observation:
         write_traces(curves_dir / f"{spec.name}_traces.csv", run_dir / "policy.safetensors")
     return row
+
+
+def _stage_policy(runs_dir: Path, curves_dir: Path, name: str) -> Path | None:
+    """The policy of stage ``name``: from its run folder, or the copy kept with the results."""
+    for path in (runs_dir / name / "policy.safetensors", curves_dir / f"{name}.safetensors"):
+        if path.is_file():
+            return path
+    return None
 
 
 def measure(spec: RunSpec, policy_path: Path) -> dict:
