@@ -14,6 +14,7 @@ Only the standard library is used, so the check runs anywhere, without the packa
 import argparse
 import csv
 import json
+import statistics
 import sys
 from pathlib import Path
 
@@ -564,12 +565,75 @@ def follow_table(root: Path) -> list:
                    lines[:-1])
 
 
+COMPARE = "reach_compare"
+COMPARISONS = (("algorithms", "six algorithms on stationary goals (Fig. 3a)"),
+               ("copy", "experience copy against direct training on arcs (Fig. 3b)"),
+               ("observation", "the observation ablation, PPO (Fig. 7)"))
+
+
+def reach_compare_speed_table(root: Path) -> list:
+    name = f"{COMPARE}/speed.json"
+    if not (root / RESULTS / name).is_file():
+        return []
+    d = load(root, name)
+    rows = [[algo, r["training_steps_per_s"], r["n_envs"], f"{1e6 / r['training_steps_per_s'] / 3600:.2f}"]
+            for algo, r in d["algorithms"].items()]
+    return section("Reach comparisons: training speed per algorithm",
+                   f"{d['robot']}, {thousands(d['steps'])} steps each, one process on a quiet machine "
+                   f"({d['machine']['cpus']} cores); the off-policy methods learn from their 1000th step.",
+                   "herd reach compare speed", [name],
+                   table(["algorithm", "training steps/s", "environments", "hours per 1 M steps"], rows))
+
+
+def _mean_std(values: list) -> str:
+    values = [v for v in values if v is not None]
+    if not values:
+        return ""
+    spread = statistics.stdev(values) if len(values) > 1 else 0.0
+    return f"{statistics.mean(values):.2f} ± {spread:.2f}"
+
+
+def reach_compare_table(root: Path, comparison: str, what: str) -> list:
+    name = f"{COMPARE}/{comparison}.json"
+    if not (root / RESULTS / name).is_file():
+        return []
+    d = load(root, name)
+    if not d["rows"]:
+        return []
+    budget = d["budget"]
+    groups: dict = {}
+    for row in d["rows"]:
+        if not row.get("stage"):
+            groups.setdefault(row["label"], []).append(row)
+    rows = [[label, len(g), _mean_std([r["mean_target_error_cm"] for r in g]),
+             _mean_std([r["mean_tracking_error_cm"] for r in g]), _mean_std([r["reward"] for r in g]),
+             f"{statistics.mean(r['training_steps_per_s'] for r in g):.0f}",
+             f"{statistics.mean(r['wall_s'] for r in g) / 60:.1f}"] for label, g in groups.items()]
+    intro = (f"{what}. Robot {d['robot']}; budget {thousands(budget['steps'])} environment steps per run, seeds "
+             f"{budget['seeds']} for PPO, A2C and TRPO and {budget['off_policy_seeds']} for TD3, SAC and DDPG, as "
+             f"many as have finished; mean ± std over the finished seeds. Table I error: final distance to 100 fixed "
+             f"goals; reward: the deterministic policy's, 10 fixed episodes.")
+    return section(f"Reach comparisons: {comparison}", intro, f"herd reach compare {comparison} --steps "
+                   f"{budget['steps']} --seeds {' '.join(map(str, budget['seeds']))} --off-policy-seeds "
+                   f"{' '.join(map(str, budget['off_policy_seeds']))}", [name],
+                   table(["label", "seeds", "Table I error (cm)", "tracking error (cm)", "reward", "steps/s",
+                          "wall (min)"], rows))
+
+
+def reach_compare_tables(root: Path) -> list:
+    lines = []
+    for comparison, what in COMPARISONS:
+        lines += reach_compare_table(root, comparison, what)
+    return lines
+
+
 # ---------------------------------------------------------------- the page
 
 TABLES = (evolution_cells_table, evolution_against_linear_table, evolution_in_progress_table, expert_table,
           sensitivity_table, sensitivity_based_table, continuity_table, stock_adapter_table, start_geometry_table,
           models_table, stability_table, profile_step_table, mirror_table, proportions_table, side_approach_table,
-          reach_table, reach_following_table, reach_throughput_table, follow_table)
+          reach_table, reach_following_table, reach_throughput_table, follow_table, reach_compare_speed_table,
+          reach_compare_tables)
 
 
 def generate(root: Path = ROOT) -> str:
