@@ -627,13 +627,141 @@ def reach_compare_tables(root: Path) -> list:
     return lines
 
 
+# The reach paper's claims (§III), each with the rule that tests it on the comparisons' data.
+OFF_POLICY = ("td3", "sac", "ddpg")
+COPY_GAIN_VANISHES = 0.05  # |reward gain| below this counts as "the gain vanishes"
+
+
+def _compare_groups(root: Path, comparison: str) -> dict:
+    name = f"{COMPARE}/{comparison}.json"
+    if not (root / RESULTS / name).is_file():
+        return {}
+    groups: dict = {}
+    for row in load(root, name)["rows"]:
+        if not row.get("stage"):
+            groups.setdefault(row["label"], []).append(row)
+    return groups
+
+
+def _curve(root: Path, comparison: str, run: str) -> list:
+    path = root / RESULTS / COMPARE / "curves" / comparison / f"{run}.csv"
+    with path.open() as handle:
+        return [(float(r["steps"]), float(r["mean_return"])) for r in csv.DictReader(handle)]
+
+
+def _convergence(curve: list) -> tuple[float, float]:
+    """(steps until the training return first gets within 10 % of its final level's rise, the largest fall of
+    the return below its running best after that, as a fraction of the rise): fast, and monotonic."""
+    first, last = curve[0][1], statistics.mean(r for _, r in curve[-5:])
+    rise = last - first
+    if rise <= 0:
+        return curve[-1][0], 1.0
+    reached = next(steps for steps, r in curve if r >= first + 0.9 * rise)
+    best, fall = -float("inf"), 0.0
+    for steps, r in curve:
+        best = max(best, r)
+        if steps >= reached:
+            fall = max(fall, (best - r) / rise)
+    return reached, fall
+
+
+def _trace_increase(root: Path, run: str) -> float | None:
+    """Fig. 4's steadiness: how far the fingertip moves away from the target in total (cm per goal)."""
+    path = root / RESULTS / COMPARE / "curves" / "algorithms" / f"{run}_traces.csv"
+    if not path.is_file():
+        return None
+    with path.open() as handle:
+        rows = list(csv.DictReader(handle))
+    goals: dict = {}
+    for r in rows:
+        goals.setdefault(r["goal"], []).append(float(r["target_distance_cm"]))
+    return statistics.mean(sum(max(0.0, b - a) for a, b in zip(d, d[1:])) for d in goals.values())
+
+
+def _claim_ranking(algos: dict) -> tuple[str, str]:
+    if len(algos) < 6:
+        return "not yet measured", f"{len(algos)} of 6 algorithms have a finished run"
+    ranked = sorted(algos, key=lambda a: statistics.mean(r["mean_target_error_cm"] for r in algos[a]))
+    numbers = ", ".join(f"{a} {statistics.mean(r['mean_target_error_cm'] for r in algos[a]):.2f}" for a in ranked)
+    held = set(ranked[:2]) == {"td3", "ppo"} and set(ranked[2:4]) == {"sac", "ddpg"}
+    return ("held" if held else "did not hold"), f"Table I error (cm), best first: {numbers}"
+
+
+def _claim_convergence(root: Path, algos: dict) -> tuple[str, str]:
+    if len(algos) < 6:
+        return "not yet measured", f"{len(algos)} of 6 algorithms have a finished run"
+    figures = {a: [_convergence(_curve(root, "algorithms", r["name"])) for r in rows] for a, rows in algos.items()}
+    speed = {a: statistics.mean(f[0] for f in fs) for a, fs in figures.items()}
+    fall = {a: statistics.mean(f[1] for f in fs) for a, fs in figures.items()}
+    on = [a for a in algos if a not in OFF_POLICY]
+    fast = max(speed[a] for a in OFF_POLICY) < min(speed[a] for a in on)
+    monotonic = max(fall[a] for a in on) < min(fall[a] for a in OFF_POLICY)
+    numbers = "; ".join(f"{a} {speed[a] / 1e3:.0f} k steps, fall {fall[a]:.2f}" for a in algos)
+    verdict = "held" if fast and monotonic else ("held in part" if fast or monotonic else "did not hold")
+    return verdict, f"steps to 90 % of the return's rise, and its largest later fall as a share of the rise: {numbers}"
+
+
+def _claim_copy(groups: dict) -> tuple[str, str]:
+    gains = {}
+    for algo in ("ppo", "td3"):
+        copy, direct = groups.get(f"{algo} experience copy"), groups.get(f"{algo} direct")
+        if copy and direct:
+            rc, rd = (statistics.mean(r["reward"] for r in g) for g in (copy, direct))
+            gains[algo] = (rc - rd) / abs(rd)
+    if len(gains) < 2:
+        return "not yet measured", f"{', '.join(gains) or 'no algorithm'} has both arc runs"
+    held = gains["ppo"] > COPY_GAIN_VANISHES and abs(gains["td3"]) < COPY_GAIN_VANISHES
+    return ("held" if held else "did not hold"), (f"reward gain of copy over direct on arcs: PPO {gains['ppo']:+.0%} "
+                                                  f"(paper +26 %), TD3 {gains['td3']:+.0%} (paper: none)")
+
+
+def _claim_traces(root: Path) -> tuple[str, str]:
+    ppo, td3 = _trace_increase(root, "ppo_seed0"), _trace_increase(root, "td3_seed0")
+    if ppo is None or td3 is None:
+        return "not yet measured", "the seed-0 PPO and TD3 traces are not both there"
+    return ("held" if ppo < td3 else "did not hold"), (f"distance the fingertip moves away from the goal, per goal: "
+                                                     f"PPO {ppo:.2f} cm, TD3 {td3:.2f} cm (4 goals)")
+
+
+def _claim_observation(groups: dict) -> tuple[str, str]:
+    if len(groups) < 3:
+        return "not yet measured", f"{len(groups)} of 3 variants have a finished run"
+    error = {label: statistics.mean(r["mean_target_error_cm"] for r in rows) for label, rows in groups.items()}
+    paper = next(label for label in error if label.startswith("paper"))
+    held = all(error[paper] < e for label, e in error.items() if label != paper)
+    return ("held" if held else "did not hold"), "Table I error (cm): " + ", ".join(f"{k} {v:.2f}" for k, v in error.items())
+
+
+def reach_claims_table(root: Path) -> list:
+    algos = {label: rows for label, rows in _compare_groups(root, "algorithms").items()}
+    if not (root / RESULTS / COMPARE).is_dir():
+        return []
+    rows = [
+        ["TD3 and PPO do best on stationary goals, SAC and DDPG next (Fig. 3a)", *_claim_ranking(algos)],
+        ["off-policy methods converge fast, on-policy ones slower but nearly monotonically (Fig. 3a)",
+         *_claim_convergence(root, algos)],
+        ["experience copy gives PPO 26 % more reward on arcs; for TD3 the gain vanishes (Fig. 3b)",
+         *_claim_copy(_compare_groups(root, "copy"))],
+        ["PPO's trajectories are steadier than TD3's (Fig. 4)", *_claim_traces(root)],
+        ["(cos, sin) of the angles and d_T, d_O in the observation improve performance (Fig. 7)",
+         *_claim_observation(_compare_groups(root, "observation"))],
+        ["the Table II-IV settings are the best of their sweeps (Fig. 7)", "not tested",
+         "no hyper-parameter sweep was run at this budget"],
+    ]
+    intro = ("Each claim of the reach paper, tested by a fixed rule (in `scripts/make_results_tables.py`) on the "
+             "rows above, at their budget. A claim is judged once every algorithm or variant it names has a "
+             "finished run; the tables above give how many seeds each has.")
+    return section("Reach comparisons: the paper's claims", intro, "", [f"{COMPARE}/"],
+                   table(["claim", "verdict", "measured"], rows))
+
+
 # ---------------------------------------------------------------- the page
 
 TABLES = (evolution_cells_table, evolution_against_linear_table, evolution_in_progress_table, expert_table,
           sensitivity_table, sensitivity_based_table, continuity_table, stock_adapter_table, start_geometry_table,
           models_table, stability_table, profile_step_table, mirror_table, proportions_table, side_approach_table,
           reach_table, reach_following_table, reach_throughput_table, follow_table, reach_compare_speed_table,
-          reach_compare_tables)
+          reach_compare_tables, reach_claims_table)
 
 
 def generate(root: Path = ROOT) -> str:

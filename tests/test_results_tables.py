@@ -65,3 +65,50 @@ def test_a_row_reflects_evolution_json():
     assert changed != page
     line = next(l for l in changed.splitlines() if l.startswith("| jaco | deps |"))
     assert line.rstrip(" |").endswith("0.123")
+
+
+def _write_comparison(root, comparison, rows):
+    folder = root / "benchmarks" / "results" / "reach_compare"
+    (folder / "curves" / comparison).mkdir(parents=True, exist_ok=True)
+    budget = {"steps": 1000, "seeds": [0], "off_policy_seeds": [0], "learning_starts": 100}
+    (folder / f"{comparison}.json").write_text(json.dumps({"robot": "arm5", "budget": budget, "rows": rows}))
+    return folder / "curves" / comparison
+
+
+def _row(name, label, error=1.0, reward=-10.0, tracking=1.0):
+    return {"name": name, "label": label, "mean_target_error_cm": error, "mean_tracking_error_cm": tracking,
+            "reward": reward, "training_steps_per_s": 100.0, "wall_s": 60.0, "stage": False}
+
+
+def test_the_paper_claims_are_judged_by_their_rules(tmp_path):
+    """Made-up results where each claim's rule has a known answer: the verdicts follow the data."""
+    errors = {"ppo": 1.0, "td3": 1.5, "sac": 2.0, "ddpg": 2.5, "a2c": 3.0, "trpo": 3.5}  # the paper's order
+    curves = _write_comparison(tmp_path, "algorithms", [_row(f"{a}_seed0", a, e) for a, e in errors.items()])
+    for algo in errors:
+        fast = algo in ("td3", "sac", "ddpg")
+        returns = [-100 + 100 * min(1.0, step / (5 if fast else 60)) for step in range(100)]
+        if fast:  # off-policy: fast, with a dip after converging
+            returns[50] -= 40
+        lines = ["steps,wall_s,mean_return"] + [f"{1000 * (i + 1)},{i},{r}" for i, r in enumerate(returns)]
+        (curves / f"{algo}_seed0.csv").write_text("\n".join(lines) + "\n")
+    for algo, wobble in (("ppo", 0.0), ("td3", 0.5)):
+        distances = [10 - 0.2 * s + (wobble if s % 2 else 0.0) for s in range(50)]
+        lines = ["goal,step,target_distance_cm"] + [f"0,{s},{d}" for s, d in enumerate(distances)]
+        (curves / f"{algo}_seed0_traces.csv").write_text("\n".join(lines) + "\n")
+    _write_comparison(tmp_path, "copy", [_row("ppo_seed0_arc_copy", "ppo experience copy", reward=-74.0),
+                                         _row("ppo_seed0_arc_direct", "ppo direct", reward=-100.0),
+                                         _row("td3_seed0_arc_copy", "td3 experience copy", reward=-101.0),
+                                         _row("td3_seed0_arc_direct", "td3 direct", reward=-100.0)])
+    _write_comparison(tmp_path, "observation", [_row("ppo_seed0_obs0", "paper: cos/sin, d_T, d_O", 2.0),
+                                                _row("ppo_seed0_obs1", "without d_T, d_O", 1.0),
+                                                _row("ppo_seed0_obs2", "raw angles", 3.0)])
+    page = "\n".join(_script().reach_claims_table(tmp_path))
+    verdicts = [line.split(" | ")[1] for line in page.splitlines() if line.startswith("| ") and "verdict" not in line]
+    assert verdicts == ["held", "held", "held", "held", "did not hold", "not tested"], page
+    assert "PPO +26%" in page and "without d_T, d_O 1.00" in page
+
+
+def test_a_claim_waits_for_its_runs(tmp_path):
+    _write_comparison(tmp_path, "algorithms", [_row("ppo_seed0", "ppo")])
+    page = "\n".join(_script().reach_claims_table(tmp_path))
+    assert page.count("not yet measured") == 5 and "1 of 6 algorithms" in page
