@@ -19,6 +19,7 @@ def test_algorithms_plan_runs_seed_zero_of_every_algorithm_first():
     assert sorted(r.seed for r in runs if r.algo == "ppo") == [0, 1, 2]
     assert [r.seed for r in runs if r.algo == "td3"] == [0]
     assert all(r.task == "stationary" and r.steps == 1_000_000 for r in runs)
+    assert {r.name for r in runs if r.traces} == {f"{a}_seed0" for a in ("ppo", "td3", "sac", "ddpg", "a2c", "trpo")}
 
 
 def test_copy_plan_continues_sub_task_one_on_arcs_and_trains_the_direct_run_alone():
@@ -37,6 +38,7 @@ def test_observation_plan_is_the_three_variants_of_ppo():
     runs = plan("observation", Budget(seeds=(0, 1), off_policy_seeds=(0,)))
     assert len(runs) == 6 and {r.algo for r in runs} == {"ppo"}
     assert [r.observation for r in runs[:3]] == [{}, {"distances": False}, {"cos_sin": False}]
+    assert not any(r.traces for r in runs)
 
 
 def test_a_budget_below_a_run_or_without_seeds_is_refused():

@@ -96,6 +96,7 @@ class RunSpec:
     :param continues: the run whose policy this one starts from (experience copy), or None.
     :param stage: True for a sub-task-1 stage of ``copy``: trained for the run that continues it,
         measured but not itself a curve of the comparison.
+    :param traces: also record the fingertip's distance at every step on Fig. 4's goals.
     """
 
     name: str
@@ -107,6 +108,7 @@ class RunSpec:
     observation: dict = field(default_factory=dict)
     continues: str | None = None
     stage: bool = False
+    traces: bool = False
 
     def train_config(self, robot: str, budget: Budget, run_dir: Path, init_policy: str | None):
         from herd_robosuite.reach.training import TrainConfig
@@ -130,7 +132,7 @@ def plan(comparison: str, budget: Budget) -> list[RunSpec]:
                 seeds = budget.seeds_of(algo)
                 if rank < len(seeds):
                     runs.append(RunSpec(f"{algo}_seed{seeds[rank]}", algo, algo, seeds[rank], "stationary",
-                                        budget.steps))
+                                        budget.steps, traces=rank == 0))
     elif comparison == "copy":
         half = budget.steps // 2
         for rank in range(max(len(budget.seeds), len(budget.off_policy_seeds))):
@@ -272,7 +274,7 @@ def _train_and_measure(spec: RunSpec, robot: str, budget: Budget, runs_dir: Path
     curve = learning_curve(run_dir)
     write_curve(curves_dir / f"{spec.name}.csv", curve)
     row["final_training_return"] = round(float(curve[-1][2]), 2) if len(curve) else None
-    if spec.seed == 0 and spec.task == "stationary" and not spec.stage and not spec.observation:
+    if spec.traces:
         write_traces(curves_dir / f"{spec.name}_traces.csv", run_dir / "policy.safetensors")
     return row
 
