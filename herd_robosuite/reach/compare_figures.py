@@ -42,7 +42,7 @@ def mean_std(values) -> tuple[float, float]:
 
 
 def plot_curves(data: dict, curves_dir: Path, out: Path) -> Path:
-    """Mean training return against steps (left) and wall time (right); shading: min to max over seeds."""
+    """Mean training return against steps (left) and wall time (right, log scale); shading: min to max over seeds."""
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     for label, rows in curve_rows(data).items():
@@ -52,14 +52,16 @@ def plot_curves(data: dict, curves_dir: Path, out: Path) -> Path:
             continue
         for ax, column in zip(axes, (0, 1)):
             end = min(c[-1, column] for c in curves)
-            grid = np.linspace(0, end, 100)
+            start = max(c[0, column] for c in curves) if column == 1 else 0.0  # a log axis starts above 0
+            grid = np.linspace(start, end, 100)
             ys = np.array([np.interp(grid, c[:, column], c[:, 2]) for c in curves])
             line, = ax.plot(grid if column == 1 else grid / 1e6, ys.mean(axis=0), label=f"{label} ({len(curves)})")
             if len(curves) > 1:
                 ax.fill_between(grid if column == 1 else grid / 1e6, ys.min(axis=0), ys.max(axis=0),
                                 color=line.get_color(), alpha=0.15)
     axes[0].set_xlabel("environment steps (millions)")
-    axes[1].set_xlabel("wall time (s)")
+    axes[1].set_xlabel("wall time (s, log scale: the off-policy runs take 30-60x longer)")
+    axes[1].set_xscale("log")
     for ax in axes:
         ax.set_ylabel("mean training episode return")
         ax.grid(alpha=0.3)
