@@ -593,6 +593,20 @@ def _mean_std(values: list) -> str:
     return f"{statistics.mean(values):.2f} ± {spread:.2f}"
 
 
+def _compare_groups(root: Path, comparison: str, data: dict | None = None) -> dict:
+    """label -> the rows of that curve (experience copy's stages left out); {} without results."""
+    name = f"{COMPARE}/{comparison}.json"
+    if data is None:
+        if not (root / RESULTS / name).is_file():
+            return {}
+        data = load(root, name)
+    groups: dict = {}
+    for row in data["rows"]:
+        if not row.get("stage"):
+            groups.setdefault(row["label"], []).append(row)
+    return groups
+
+
 def reach_compare_table(root: Path, comparison: str, what: str) -> list:
     name = f"{COMPARE}/{comparison}.json"
     if not (root / RESULTS / name).is_file():
@@ -601,10 +615,7 @@ def reach_compare_table(root: Path, comparison: str, what: str) -> list:
     if not d["rows"]:
         return []
     budget = d["budget"]
-    groups: dict = {}
-    for row in d["rows"]:
-        if not row.get("stage"):
-            groups.setdefault(row["label"], []).append(row)
+    groups = _compare_groups(root, comparison, d)
     rows = [[label, len(g), _mean_std([r["mean_target_error_cm"] for r in g]),
              _mean_std([r["mean_tracking_error_cm"] for r in g]), _mean_std([r["reward"] for r in g]),
              f"{statistics.mean(r['training_steps_per_s'] for r in g):.0f}",
@@ -630,17 +641,6 @@ def reach_compare_tables(root: Path) -> list:
 # The reach paper's claims (§III), each with the rule that tests it on the comparisons' data.
 OFF_POLICY = ("td3", "sac", "ddpg")
 COPY_GAIN_VANISHES = 0.05  # |reward gain| below this counts as "the gain vanishes"
-
-
-def _compare_groups(root: Path, comparison: str) -> dict:
-    name = f"{COMPARE}/{comparison}.json"
-    if not (root / RESULTS / name).is_file():
-        return {}
-    groups: dict = {}
-    for row in load(root, name)["rows"]:
-        if not row.get("stage"):
-            groups.setdefault(row["label"], []).append(row)
-    return groups
 
 
 def _curve(root: Path, comparison: str, run: str) -> list:
@@ -733,9 +733,9 @@ def _claim_observation(groups: dict) -> tuple[str, str]:
 
 
 def reach_claims_table(root: Path) -> list:
-    algos = {label: rows for label, rows in _compare_groups(root, "algorithms").items()}
     if not (root / RESULTS / COMPARE).is_dir():
         return []
+    algos = _compare_groups(root, "algorithms")
     rows = [
         ["TD3 and PPO do best on stationary goals, SAC and DDPG next (Fig. 3a)", *_claim_ranking(algos)],
         ["off-policy methods converge fast, on-policy ones slower but nearly monotonically (Fig. 3a)",

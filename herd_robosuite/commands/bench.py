@@ -7,22 +7,20 @@ while it registers its own commands; this module, registered last
 """
 from __future__ import annotations
 
-_TARGETS: list[tuple] = []  # (name, help, func, configure), in the order the stages declared them
+_TARGETS: dict[str, tuple] = {}  # name -> (help, func, configure), in the order the stages declared them
 
 
 def add_bench_target(name: str, help: str, func, configure=None) -> None:
     """Declare ``herd bench <name>`` running ``func(args)``; ``configure(parser)`` adds its options
     (``--json`` is added for every area)."""
-    if any(existing[0] == name for existing in _TARGETS):
-        return  # the parser is being built again in this process (tests build it many times)
-    _TARGETS.append((name, help, func, configure))
+    _TARGETS[name] = (help, func, configure)  # a parser built again in this process declares it again
 
 
 def register(subparsers) -> None:
     bench = subparsers.add_parser(
         "bench", help="measure speed and quality: in-place robot updates, the tasks, the sampler")
     areas = bench.add_subparsers(dest="bench_target", required=True)
-    for name, help_text, func, configure in _TARGETS:
+    for name, (help_text, func, configure) in _TARGETS.items():
         p = areas.add_parser(name, help=help_text)
         if configure is not None:
             configure(p)

@@ -245,11 +245,13 @@ def _compare(args: argparse.Namespace) -> int:
     if args.what == "speed":
         import json
 
-        from herd_robosuite.reach.compare import write_json, measure_speed
+        from herd_robosuite.learning.serialization import write_json
+        from herd_robosuite.reach.compare import measure_speed
 
         result = measure_speed(args.robot, steps=args.steps or 20_000, runs_dir=Path(args.runs) / "speed",
                                progress=not args.json)
-        write_json(Path(args.results) / "speed.json", result)
+        Path(args.results).mkdir(parents=True, exist_ok=True)
+        write_json(Path(args.results) / "speed.json", result, indent=1)
         emit(result if args.json else {algo: json.dumps(row) for algo, row in result["algorithms"].items()},
              args.json)
         return 0

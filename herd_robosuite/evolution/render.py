@@ -213,7 +213,6 @@ def render_strip(target: str, out: str, alphas=DEFAULT_ALPHAS, width: int = 360,
     ``view="hand"``: close up on the palm and fingers; ``view="robot"``: the whole
     robot through robosuite's ``camera``.
     """
-    _check_view(view)
     dim = load_space(target).dim
     frames = _render_alphas(target, [np.full(dim, a) for a in alphas], groups=(1,), width=width, height=height,
                             camera=camera, env_name=env_name, view=view)
@@ -234,7 +233,6 @@ def render_confinement(target: str, out: str, progress=(0.02, 0.05, 0.1, 0.2), w
     hand) and how much room each step gives; in the robot view the smallest boxes and
     the hand are a few pixels.
     """
-    _check_view(view)
     space = load_space(target)
     alphas = [space.alpha_of({"elbow_joint_range": p}) for p in progress]
     frames = _render_alphas(target, alphas, groups=(1, 2), width=width, height=height, camera=camera,

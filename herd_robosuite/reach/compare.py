@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.reach.algorithms import ALGORITHMS, ON_POLICY
 
 COMPARISONS = ("algorithms", "copy", "observation")
@@ -190,20 +191,12 @@ def _locked(results_dir: Path, comparison: str):
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def write_json(path: Path, data: dict) -> None:
-    """Atomic: a crash leaves the previous file, never half of the new one."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
-
-
 def _start_results(results_dir: Path, comparison: str, robot: str, budget: Budget) -> dict:
     data = read_results(results_dir, comparison)
     if data is None:
         data = {"comparison": comparison, "robot": robot, "budget": budget.as_dict(), "machine": _machine(),
                 "rows": []}
-        write_json(results_path(results_dir, comparison), data)
+        write_json(results_path(results_dir, comparison), data, indent=1)
     elif data["budget"] != budget.as_dict() or data.get("robot") != robot:
         raise ValueError(f"{results_path(results_dir, comparison)} holds rows of robot {data.get('robot')!r} at "
                          f"budget {data['budget']}; this run asks for {robot!r} at {budget.as_dict()}. Results of "
@@ -246,7 +239,7 @@ def run_comparison(comparison: str, robot: str = "arm5", budget: Budget | None =
         with _locked(results_dir, comparison):  # another process may have added rows meanwhile
             data = read_results(results_dir, comparison)
             data["rows"] = [r for r in data["rows"] if r["name"] != spec.name] + [row]
-            write_json(results_path(results_dir, comparison), data)
+            write_json(results_path(results_dir, comparison), data, indent=1)
         done.add(spec.name)
         bar.update(1)
     bar.close()
