@@ -38,15 +38,18 @@ def _bench(args):
 
 
 def register(subparsers) -> None:
+    from herd_robosuite.evolution.render import VIEWS
+    from herd_robosuite.models.space import TARGETS
+
     p = subparsers.add_parser("space", help="list the parameters that turn the human hand into the robot's gripper, "
                               "in the order an α vector takes them")
-    p.add_argument("target", choices=["sawyer", "jaco"], help="the robot whose gripper the hand becomes")
+    p.add_argument("target", choices=TARGETS, help="the robot whose gripper the hand becomes")
     p.add_argument("--json", action="store_true", help="one JSON line")
     p.set_defaults(func=_space)
 
     p = subparsers.add_parser("check", help="measure that α = 0 is the Adroit hand and α = 1 the robot's own "
                               "gripper (fingertip positions, joint ranges and dynamics)")
-    p.add_argument("--target", choices=["sawyer", "jaco"], default="sawyer",
+    p.add_argument("--target", choices=TARGETS, default="sawyer",
                    help="the robot whose gripper the hand becomes")
     p.add_argument("--configurations", type=int, default=50, help="random hand poses to compare at α = 0")
     p.add_argument("--json", action="store_true", help="one JSON line")
@@ -54,12 +57,12 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser("render", help="draw the robot at several α, from the human hand to the gripper, into a "
                               "PNG strip, close up on the hand")
-    p.add_argument("--target", choices=["sawyer", "jaco"], default="jaco",
+    p.add_argument("--target", choices=TARGETS, default="jaco",
                    help="the robot whose gripper the hand becomes")
     p.add_argument("--out", default="strip.png", help="PNG file to write")
     p.add_argument("--alphas", default="0,0.25,0.5,0.75,1",
                    help="comma-separated α, one picture each (every parameter equal)")
-    p.add_argument("--view", choices=["hand", "robot"], default="hand",
+    p.add_argument("--view", choices=VIEWS, default="hand",
                    help="hand: a close-up that follows the palm (default); robot: the whole robot on its table")
     p.add_argument("--width", type=int, default=360, help="pixels per picture")
     p.add_argument("--height", type=int, default=400, help="pixels per picture")
