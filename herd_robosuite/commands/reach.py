@@ -106,6 +106,8 @@ def register(subparsers) -> None:
     select.add_argument("--json", action="store_true")
     select.set_defaults(func=_select)
 
+    from herd_robosuite.reach.compare import SPEED_STEPS, Budget
+
     compare = sub.add_parser(
         "compare", help="run the reach paper's comparisons at a stated budget: algorithms, experience copy, observation",
         description="Train and measure every run of a comparison that has no result row yet (resumable: run the same "
@@ -114,11 +116,13 @@ def register(subparsers) -> None:
     compare.add_argument("what", choices=("algorithms", "copy", "observation", "speed", "report"))
     compare.add_argument("--robot", choices=ROBOTS, default="arm5")
     compare.add_argument("--steps", type=int, default=None,
-                         help="environment steps per run (default 1,000,000; speed: 20,000 per algorithm)")
-    compare.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2], help="seeds of PPO, A2C and TRPO")
-    compare.add_argument("--off-policy-seeds", type=int, nargs="+", default=[0], help="seeds of TD3, SAC and DDPG")
-    compare.add_argument("--learning-starts", type=int, default=25_000,
-                         help="random steps before an off-policy method learns (Table IV: 25,000)")
+                         help=f"environment steps per run (default {Budget.steps:,}; speed: {SPEED_STEPS:,} per "
+                              "algorithm)")
+    compare.add_argument("--seeds", type=int, nargs="+", default=list(Budget.seeds), help="seeds of PPO, A2C and TRPO")
+    compare.add_argument("--off-policy-seeds", type=int, nargs="+", default=list(Budget.off_policy_seeds),
+                         help="seeds of TD3, SAC and DDPG")
+    compare.add_argument("--learning-starts", type=int, default=Budget.learning_starts,
+                         help=f"random steps before an off-policy method learns (Table IV: {Budget.learning_starts:,})")
     compare.add_argument("--only", nargs="+", metavar="PART",
                          help="run only the runs whose name contains one of these (e.g. td3 sac ddpg), to share a "
                               "comparison between processes")
@@ -240,16 +244,14 @@ def _compare(args: argparse.Namespace) -> int:
 
         emit(report(args.results), args.json)
         return 0
-    if args.steps is not None and args.steps < 1000:
-        raise ValueError(f"--steps must be at least 1000, got {args.steps}")
+    steps = {} if args.steps is None else {"steps": args.steps}
     if args.what == "speed":
         import json
 
         from herd_robosuite.learning.serialization import write_json
         from herd_robosuite.reach.compare import measure_speed
 
-        result = measure_speed(args.robot, steps=args.steps or 20_000, runs_dir=Path(args.runs) / "speed",
-                               progress=not args.json)
+        result = measure_speed(args.robot, runs_dir=Path(args.runs) / "speed", progress=not args.json, **steps)
         Path(args.results).mkdir(parents=True, exist_ok=True)
         write_json(Path(args.results) / "speed.json", result, indent=1)
         emit(result if args.json else {algo: json.dumps(row) for algo, row in result["algorithms"].items()},
@@ -257,8 +259,8 @@ def _compare(args: argparse.Namespace) -> int:
         return 0
     from herd_robosuite.reach.compare import Budget, run_comparison
 
-    budget = Budget(steps=args.steps or 1_000_000, seeds=tuple(args.seeds), off_policy_seeds=tuple(args.off_policy_seeds),
-                    learning_starts=args.learning_starts)
+    budget = Budget(seeds=tuple(args.seeds), off_policy_seeds=tuple(args.off_policy_seeds),
+                    learning_starts=args.learning_starts, **steps)
     data = run_comparison(args.what, args.robot, budget, runs_dir=args.runs, results_dir=args.results,
                           only=None if args.only is None else tuple(args.only),
                           progress=not args.json)

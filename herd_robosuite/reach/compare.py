@@ -358,7 +358,11 @@ def write_traces(path: Path, policy_path: Path, goals: int = TRACE_GOALS) -> Non
 
 
 # ----------------------------------------------------------------- speed
-def measure_speed(robot: str = "arm5", steps: int = 20_000, algorithms=tuple(ALGORITHMS), *,
+SPEED_STEPS = 20_000
+OFF_POLICY_SPEED_START = 1000  # the off-policy methods' learning_starts while their speed is measured
+
+
+def measure_speed(robot: str = "arm5", steps: int = SPEED_STEPS, algorithms=tuple(ALGORITHMS), *,
                   runs_dir: str | Path = "runs/reach/compare/speed", progress: bool = True) -> dict:
     """Training steps/s of each algorithm on this machine, one process, the comparison's settings.
 
@@ -369,9 +373,12 @@ def measure_speed(robot: str = "arm5", steps: int = 20_000, algorithms=tuple(ALG
 
     from herd_robosuite.reach.training import TrainConfig, train
 
+    if steps <= OFF_POLICY_SPEED_START:
+        raise ValueError(f"measuring speed needs more than {OFF_POLICY_SPEED_START} steps (the off-policy methods "
+                         f"only learn after those), got {steps}")
     rows = {}
     for algo in tqdm(list(algorithms), desc="steps/s", unit="algorithm", disable=not progress):
-        overrides = {} if algo in ON_POLICY else {"learning_starts": 1000}
+        overrides = {} if algo in ON_POLICY else {"learning_starts": OFF_POLICY_SPEED_START}
         summary = train(TrainConfig(robot=robot, algo=algo, total_steps=steps, overrides=overrides, progress=False,
                                     out_dir=str(Path(runs_dir) / algo), checkpoint_every=steps + 1))
         rows[algo] = {"training_steps_per_s": summary["training_steps_per_s"],
