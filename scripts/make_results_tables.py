@@ -568,7 +568,12 @@ def follow_table(root: Path) -> list:
 COMPARE = "reach_compare"
 COMPARISONS = (("algorithms", "six algorithms on stationary goals (Fig. 3a)"),
                ("copy", "experience copy against direct training on arcs (Fig. 3b)"),
-               ("observation", "the observation ablation, PPO (Fig. 7)"))
+               ("observation", "the observation ablation, PPO (Fig. 7)"),
+               ("sweep", "the reward constants of Table II: the optimal and the estimated column, and each swept "
+                         "constant at half and twice its optimal value with the others at theirs, PPO (Fig. 7); "
+                         "every row's reward is scored with the optimal constants, and the paper judges the sweep on "
+                         "target error and obstacle clearance"))
+SWEPT = ("c1", "c2", "c3", "delta", "p")  # herd_robosuite.reach.compare.SWEPT_CONSTANTS (this script is stdlib-only)
 
 
 def reach_compare_speed_table(root: Path) -> list:
@@ -617,17 +622,18 @@ def reach_compare_table(root: Path, comparison: str, what: str) -> list:
     budget = d["budget"]
     groups = _compare_groups(root, comparison, d)
     rows = [[label, len(g), _mean_std([r["mean_target_error_cm"] for r in g]),
-             _mean_std([r["mean_tracking_error_cm"] for r in g]), _mean_std([r["reward"] for r in g]),
+             _mean_std([r["mean_tracking_error_cm"] for r in g]), _mean_std([r["mean_min_clearance_cm"] for r in g]),
+             _mean_std([r["reward"] for r in g]),
              f"{statistics.mean(r['training_steps_per_s'] for r in g):.0f}",
              f"{statistics.mean(r['wall_s'] for r in g) / 60:.1f}"] for label, g in groups.items()]
     intro = (f"{what}. Robot {d['robot']}; budget {thousands(budget['steps'])} environment steps per run, seeds "
              f"{budget['seeds']} for PPO, A2C and TRPO and {budget['off_policy_seeds']} for TD3, SAC and DDPG, as "
              f"many as have finished; mean ± std over the finished seeds. Table I error: final distance to 100 fixed "
-             f"goals; reward: the deterministic policy's, 10 fixed episodes.")
+             f"goals; clearance: the arm's smallest distance to the obstacle's surface, per goal (negative: inside it); reward: the deterministic policy's, 10 fixed episodes.")
     return section(f"Reach comparisons: {comparison}", intro, f"herd reach compare {comparison} --steps "
                    f"{budget['steps']} --seeds {' '.join(map(str, budget['seeds']))} --off-policy-seeds "
                    f"{' '.join(map(str, budget['off_policy_seeds']))}", [name],
-                   table(["label", "seeds", "Table I error (cm)", "tracking error (cm)", "reward", "steps/s",
+                   table(["label", "seeds", "Table I error (cm)", "tracking error (cm)", "clearance (cm)", "reward", "steps/s",
                           "wall (min)"], rows))
 
 
@@ -732,6 +738,49 @@ def _claim_observation(groups: dict) -> tuple[str, str]:
     return ("held" if held else "did not hold"), "Table I error (cm): " + ", ".join(f"{k} {v:.2f}" for k, v in error.items())
 
 
+def _sweep_settings(groups: dict) -> dict:
+    """label -> (the constants it changes, mean Table I error, mean clearance, their seed stds)."""
+    settings = {}
+    for label, rows in groups.items():
+        error, clearance = ([r[k] for r in rows] for k in ("mean_target_error_cm", "mean_min_clearance_cm"))
+        spread = statistics.stdev(error) if len(rows) > 1 else 0.0
+        settings[label] = (rows[0].get("reward_constants") or {}, statistics.mean(error), statistics.mean(clearance),
+                           spread)
+    return settings
+
+
+def _claim_sweep(groups: dict) -> tuple[str, str]:
+    """Per swept constant, the optimal value is kept unless another value of it beats it on both of the paper's
+    measures: a smaller target error and a larger obstacle clearance."""
+    settings = _sweep_settings(groups)
+    optimal = next((s for changed, *s in settings.values() if not changed), None)
+    single = {label: s for label, s in settings.items() if len(s[0]) == 1}
+    if optimal is None or len(single) < 2 * len(SWEPT):
+        return "not yet measured", f"{len(single) + (optimal is not None)} of {2 * len(SWEPT) + 1} settings have a finished run"
+    error, clearance, _ = optimal
+    beaten = sorted({next(iter(changed)) for changed, e, c, _ in single.values() if e < error and c > clearance})
+    kept = [name for name in SWEPT if name not in beaten]
+    verdict = "held" if not beaten else ("held in part" if kept else "did not hold")
+    numbers = "; ".join(f"{label} {e:.2f} / {c:.2f}" for label, (_, e, c, _) in single.items())
+    return verdict, (f"target error / clearance (cm): optimal {error:.2f} / {clearance:.2f}; {numbers}. Beaten on both "
+                     f"by another value: {', '.join(beaten) or 'none'}")
+
+
+def _claim_estimated(groups: dict) -> tuple[str, str]:
+    """The optimal constants clear the obstacle by more than the estimated ones, with the target error no worse than
+    the larger of the two settings' seed spreads (std)."""
+    settings = _sweep_settings(groups)
+    optimal = next((s for changed, *s in settings.values() if not changed), None)
+    estimated = next((s for label, (_, *s) in settings.items() if label.endswith("estimated")), None)
+    if optimal is None or estimated is None:
+        return "not yet measured", "the optimal and the estimated constants do not both have a finished run"
+    (eo, co, so), (ee, ce, se) = optimal, estimated
+    held = co > ce and eo - ee <= max(so, se)
+    return ("held" if held else "did not hold"), (f"clearance {co:.2f} against {ce:.2f} cm (paper 11.83 against 4.97), "
+                                                 f"target error {eo:.2f} against {ee:.2f} cm (paper 8.54 against "
+                                                 f"7.18), seed std {so:.2f} / {se:.2f}")
+
+
 def reach_claims_table(root: Path) -> list:
     if not (root / RESULTS / COMPARE).is_dir():
         return []
@@ -745,8 +794,12 @@ def reach_claims_table(root: Path) -> list:
         ["PPO's trajectories are steadier than TD3's (Fig. 4)", *_claim_traces(root)],
         ["(cos, sin) of the angles and d_T, d_O in the observation improve performance (Fig. 7)",
          *_claim_observation(_compare_groups(root, "observation"))],
-        ["the Table II-IV settings are the best of their sweeps (Fig. 7)", "not tested",
-         "no hyper-parameter sweep was run at this budget"],
+        ["the optimal reward constants of Table II are the best of their sweeps, on target error and obstacle "
+         "clearance (Fig. 7)", *_claim_sweep(_compare_groups(root, "sweep"))],
+        ["the optimal constants keep the arm farther from the obstacle than the estimated ones, at about the same "
+         "target error (§III)", *_claim_estimated(_compare_groups(root, "sweep"))],
+        ["the Table III-IV learner settings are the best choices", "not tested",
+         "Fig. 7 sweeps the reward constants only; PPO and TD3 run with the tables' settings"],
     ]
     intro = ("Each claim of the reach paper, tested by a fixed rule (in `scripts/make_results_tables.py`) on the "
              "rows above, at their budget. A claim is judged once every algorithm or variant it names has a "

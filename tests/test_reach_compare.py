@@ -5,7 +5,9 @@ import pytest
 
 from herd_robosuite.reach.compare import Budget, plan, read_results, run_comparison
 from herd_robosuite.reach.compare_figures import copy_ratios, report
-from herd_robosuite.reach.policy_io import read_policy_file
+from herd_robosuite.reach.evaluation import mean_return
+from herd_robosuite.reach.policy_io import ReachPolicy, read_policy_file
+from herd_robosuite.tasks.reach.reward import ESTIMATED_CONSTANTS, RewardConfig
 
 TINY = Budget(steps=2048, seeds=(0,), off_policy_seeds=(0,), learning_starts=500)
 
@@ -39,6 +41,19 @@ def test_observation_plan_is_the_three_variants_of_ppo():
     assert len(runs) == 6 and {r.algo for r in runs} == {"ppo"}
     assert [r.observation for r in runs[:3]] == [{}, {"distances": False}, {"cos_sin": False}]
     assert not any(r.traces for r in runs)
+
+
+def test_sweep_plan_is_both_columns_of_table_two_then_each_constant_at_half_and_twice():
+    runs = plan("sweep", Budget(seeds=(0, 1), off_policy_seeds=(0,)))
+    assert len(runs) == 24 and {r.algo for r in runs} == {"ppo"} and [r.seed for r in runs[:12]] == [0] * 12
+    assert runs[0].reward == {} and runs[1].reward == ESTIMATED_CONSTANTS
+    singles = [r.reward for r in runs[2:12]]
+    assert all(len(changed) == 1 for changed in singles)
+    optimal = RewardConfig()
+    for name in ("c1", "c2", "c3", "delta", "p"):
+        assert sorted(c[name] for c in singles if name in c) == [getattr(optimal, name) / 2, getattr(optimal, name) * 2]
+    for run in runs:
+        RewardConfig(**run.reward)  # every setting is a valid reward
 
 
 def test_a_budget_below_a_run_or_without_seeds_is_refused():
@@ -110,3 +125,18 @@ def test_experience_copy_continues_the_stage_policies(tmp_path):
     ratios = copy_ratios(data)
     assert set(ratios) == {"ppo"} and ratios["ppo"]["seeds"] == 1
     assert "copy_bars" in report(results)
+
+
+def test_a_sweep_run_trains_on_its_constants_and_is_scored_on_the_optimal_ones(tmp_path):
+    runs, results = tmp_path / "runs", tmp_path / "results"
+    data = run_comparison("sweep", "arm5", TINY, runs_dir=runs, results_dir=results, only="c2x2", progress=False)
+    (row,) = data["rows"]
+    assert row["name"] == "ppo_seed0_c2x2" and row["reward_constants"] == {"c2": 20.0}
+    policy_file = runs / "sweep" / "ppo_seed0_c2x2" / "policy.safetensors"
+    meta, _ = read_policy_file(policy_file)
+    assert meta["env"]["reward"]["c2"] == 20.0
+    policy = ReachPolicy(policy_file)
+    optimal = mean_return(policy, n_episodes=10, reward=RewardConfig())
+    assert row["reward"] == pytest.approx(optimal, abs=0.01)
+    assert mean_return(policy, n_episodes=10) < optimal  # its own constants punish actions twice as hard
+    assert "sweep_panels" in report(results)

@@ -75,9 +75,25 @@ def _write_comparison(root, comparison, rows):
     return folder / "curves" / comparison
 
 
-def _row(name, label, error=1.0, reward=-10.0, tracking=1.0):
+def _row(name, label, error=1.0, reward=-10.0, tracking=1.0, clearance=5.0, constants=None):
     return {"name": name, "label": label, "mean_target_error_cm": error, "mean_tracking_error_cm": tracking,
-            "reward": reward, "training_steps_per_s": 100.0, "wall_s": 60.0, "stage": False}
+            "mean_min_clearance_cm": clearance, "reward": reward, "training_steps_per_s": 100.0, "wall_s": 60.0,
+            "stage": False, "reward_constants": constants or {}}
+
+
+def _sweep_rows():
+    """The optimal constants (error 2, clearance 5); c1 = 750 beats them on both measures, every other setting
+    is worse on one; the estimated constants clear the obstacle by less at a larger error."""
+    rows = [_row("ppo_seed0_paper", "paper: Table II optimal", 2.0, clearance=5.0),
+            _row("ppo_seed0_estimated", "paper: Table II estimated", 2.5, clearance=3.0,
+                 constants={"c1": 1000.0, "c3": 60.0, "delta": 0.01, "p": 8.0})]
+    for name, values in (("c1", (750, 3000)), ("c2", (5, 20)), ("c3", (100, 400)), ("delta", (0.0025, 0.01)),
+                         ("p", (3, 12))):
+        for value in values:
+            better = name == "c1" and value == 750
+            rows.append(_row(f"ppo_seed0_{name}x{value}", f"{name} = {value}", 1.5 if better else 1.0,
+                             clearance=6.0 if better else 4.0, constants={name: float(value)}))
+    return rows
 
 
 def test_the_paper_claims_are_judged_by_their_rules(tmp_path):
@@ -102,13 +118,17 @@ def test_the_paper_claims_are_judged_by_their_rules(tmp_path):
     _write_comparison(tmp_path, "observation", [_row("ppo_seed0_obs0", "paper: cos/sin, d_T, d_O", 2.0),
                                                 _row("ppo_seed0_obs1", "without d_T, d_O", 1.0),
                                                 _row("ppo_seed0_obs2", "raw angles", 3.0)])
+    _write_comparison(tmp_path, "sweep", _sweep_rows())
     page = "\n".join(_script().reach_claims_table(tmp_path))
     verdicts = [line.split(" | ")[1] for line in page.splitlines() if line.startswith("| ") and "verdict" not in line]
-    assert verdicts == ["held", "held", "held", "held", "did not hold", "not tested"], page
+    assert verdicts == ["held", "held", "held", "held", "did not hold", "held in part", "held", "not tested"], page
     assert "PPO +26%" in page and "without d_T, d_O 1.00" in page
+    assert "Beaten on both by another value: c1" in page and "clearance 5.00 against 3.00 cm" in page
 
 
 def test_a_claim_waits_for_its_runs(tmp_path):
     _write_comparison(tmp_path, "algorithms", [_row("ppo_seed0", "ppo")])
     page = "\n".join(_script().reach_claims_table(tmp_path))
-    assert page.count("not yet measured") == 5 and "1 of 6 algorithms" in page
+    _write_comparison(tmp_path, "sweep", _sweep_rows()[:1])
+    page = "\n".join(_script().reach_claims_table(tmp_path))
+    assert page.count("not yet measured") == 7 and "1 of 6 algorithms" in page and "1 of 11 settings" in page

@@ -106,14 +106,15 @@ def register(subparsers) -> None:
     select.add_argument("--json", action="store_true")
     select.set_defaults(func=_select)
 
-    from herd_robosuite.reach.compare import SPEED_STEPS, Budget
+    from herd_robosuite.reach.compare import COMPARISONS, SPEED_STEPS, Budget
 
     compare = sub.add_parser(
-        "compare", help="run the reach paper's comparisons at a stated budget: algorithms, experience copy, observation",
+        "compare", help="run the reach paper's comparisons at a stated budget: algorithms, experience copy, "
+                        "observation, the reward constants' sweep",
         description="Train and measure every run of a comparison that has no result row yet (resumable: run the same "
                     "command again after a stop), one row per run as soon as it finishes; 'speed' measures each "
                     "algorithm's steps/s first, 'report' draws the figures from the results.")
-    compare.add_argument("what", choices=("algorithms", "copy", "observation", "speed", "report"))
+    compare.add_argument("what", choices=(*COMPARISONS, "speed", "report"))
     compare.add_argument("--robot", choices=ROBOTS, default="arm5")
     compare.add_argument("--steps", type=int, default=None,
                          help=f"environment steps per run (default {Budget.steps:,}; speed: {SPEED_STEPS:,} per "

@@ -9,7 +9,13 @@ The paper (§III, Fig. 3, 4 and 7) claims:
   gives PPO 26 % more reward than training on arcs directly; for TD3 the gain
   vanishes;
 - **observation** (Fig. 7): (cos, sin) of the angles and the distances d_T, d_O
-  in the observation improve performance.
+  in the observation improve performance;
+- **sweep** (Fig. 7, judged as the paper does on the target error and the
+  obstacle distance): the optimal reward constants of Table II are the best of
+  their sweeps, and keep the arm farther from the obstacle than the estimated
+  ones at about the same target error. Each swept constant is tried at half and
+  at twice its optimal value, the others held at theirs (c4 and d_ref the paper
+  chose by hand, unswept); the estimated constants are one more setting.
 
 Each comparison is a list of runs (:func:`plan`), one per (algorithm or variant,
 seed). :func:`run_comparison` trains the runs that have no row yet, one at a time,
@@ -23,7 +29,8 @@ mix rows of two budgets.
 
 A row holds Table I's measure (the final fingertip-to-target error over 100 fixed
 goals, mean action), the deterministic policy's episode reward on 10 fixed
-episodes (the paper's reward, not the training reward's floored one), the
+episodes (the paper's reward with Table II's constants, whatever the run trained
+on, so that the sweep's rows compare; never the training reward's floored one), the
 steps, and the wall time. On arcs the tracking error (the distance averaged over
 every step) is the measure that matters, and is recorded beside it.
 """
@@ -44,7 +51,7 @@ import numpy as np
 from herd_robosuite.learning.serialization import write_json
 from herd_robosuite.reach.algorithms import ALGORITHMS, ON_POLICY
 
-COMPARISONS = ("algorithms", "copy", "observation")
+COMPARISONS = ("algorithms", "copy", "observation", "sweep")
 ALGORITHM_ORDER = ("ppo", "td3", "sac", "ddpg", "a2c", "trpo")  # the paper's ranking first
 COPY_ALGORITHMS = ("ppo", "td3")
 #: the observation variants of Fig. 7: label -> ObservationConfig switches
@@ -53,6 +60,9 @@ OBSERVATION_VARIANTS = {
     "without d_T, d_O": {"distances": False},
     "raw angles": {"cos_sin": False},
 }
+#: Fig. 7's sweep: the Table II constants tried, each at these multiples of the paper's value
+SWEPT_CONSTANTS = ("c1", "c2", "c3", "delta", "p")
+SWEEP_FACTORS = (0.5, 2.0)
 TABLE_I_GOALS = 100
 REWARD_EPISODES = 10
 TRACE_GOALS = 4  # Fig. 4: the fingertip's distance to the same goals, step by step
@@ -107,6 +117,7 @@ class RunSpec:
     task: str
     steps: int
     observation: dict = field(default_factory=dict)
+    reward: dict = field(default_factory=dict)
     continues: str | None = None
     stage: bool = False
     traces: bool = False
@@ -114,10 +125,12 @@ class RunSpec:
     def train_config(self, robot: str, budget: Budget, run_dir: Path, init_policy: str | None):
         from herd_robosuite.reach.training import TrainConfig
         from herd_robosuite.tasks.reach.env import ObservationConfig
+        from herd_robosuite.tasks.reach.reward import RewardConfig
 
         overrides = {} if self.algo in ON_POLICY else {"learning_starts": min(budget.learning_starts, self.steps // 10)}
         return TrainConfig(robot=robot, algo=self.algo, seed=self.seed, total_steps=self.steps, task=self.task,
-                           observation=ObservationConfig(**self.observation), overrides=overrides,
+                           observation=ObservationConfig(**self.observation), reward=RewardConfig(**self.reward),
+                           overrides=overrides,
                            out_dir=str(run_dir), init_policy=init_policy, random_steps=0, progress=False,
                            checkpoint_every=self.steps + 1)  # the comparison keeps the final policy only
 
@@ -150,12 +163,36 @@ def plan(comparison: str, budget: Budget) -> list[RunSpec]:
                          RunSpec(f"{algo}_seed{seed}_arc_copy", f"{algo} experience copy", algo, seed, "arc",
                                  budget.steps, continues=stationary.name),
                          RunSpec(f"{algo}_seed{seed}_arc_direct", f"{algo} direct", algo, seed, "arc", budget.steps)]
-    else:
+    elif comparison == "observation":
         for seed in budget.seeds:
             for i, (label, switches) in enumerate(OBSERVATION_VARIANTS.items()):
                 runs.append(RunSpec(f"ppo_seed{seed}_obs{i}", label, "ppo", seed, "stationary", budget.steps,
                                     observation=dict(switches)))
+    else:
+        for seed in budget.seeds:
+            for key, (label, constants) in sweep_variants().items():
+                runs.append(RunSpec(f"ppo_seed{seed}_{key}", label, "ppo", seed, "stationary", budget.steps,
+                                    reward=constants))
     return runs
+
+
+def sweep_variants() -> dict[str, tuple[str, dict]]:
+    """Fig. 7's one-at-a-time sweep: run key -> (label, the RewardConfig constants it changes).
+
+    The paper's optimal constants first, then its estimated ones (Table II's two
+    columns), then each of ``SWEPT_CONSTANTS`` at ``SWEEP_FACTORS`` times its
+    optimal value, the others left at theirs.
+    """
+    from herd_robosuite.tasks.reach.reward import ESTIMATED_CONSTANTS, RewardConfig
+
+    paper = RewardConfig()
+    variants = {"paper": ("paper: Table II optimal", {}),
+                "estimated": ("paper: Table II estimated", dict(ESTIMATED_CONSTANTS))}
+    for name in SWEPT_CONSTANTS:
+        for factor in SWEEP_FACTORS:
+            value = getattr(paper, name) * factor
+            variants[f"{name}x{factor:g}"] = (f"{name} = {value:g}", {name: value})
+    return variants
 
 
 # ----------------------------------------------------------------- results file
@@ -281,15 +318,21 @@ def _stage_policy(runs_dir: Path, curves_dir: Path, name: str) -> Path | None:
 
 
 def measure(spec: RunSpec, policy_path: Path) -> dict:
-    """Table I's error over 100 fixed goals, and the deterministic policy's reward on fixed episodes."""
+    """Table I's error over 100 fixed goals, and the deterministic policy's reward on fixed episodes.
+
+    The reward is the paper's (Table II's constants) for every run, so that a run
+    trained on swept constants is scored on the same scale as the others.
+    """
     from herd_robosuite.reach.evaluation import evaluate, mean_return
     from herd_robosuite.reach.policy_io import ReachPolicy
+    from herd_robosuite.tasks.reach.reward import RewardConfig
 
     policy = ReachPolicy(policy_path)
     table = evaluate(policy, n_goals=TABLE_I_GOALS, task=spec.task)
-    reward = mean_return(policy, n_episodes=REWARD_EPISODES, task=spec.task)
+    reward = mean_return(policy, n_episodes=REWARD_EPISODES, task=spec.task, reward=RewardConfig())
     return {"name": spec.name, "label": spec.label, "algo": spec.algo, "seed": spec.seed, "task": spec.task,
             "stage": spec.stage, "continues": spec.continues, "observation": spec.observation,
+            "reward_constants": spec.reward,
             "mean_target_error_cm": table["mean_target_error_cm"],
             "mean_tracking_error_cm": table["mean_tracking_error_cm"],
             "mean_min_clearance_cm": table["mean_min_clearance_cm"],

@@ -4,7 +4,8 @@ Everything here reads ``<results>/<comparison>.json`` and ``curves/``, never a
 run folder, so the pictures can be redrawn on any machine from what is
 committed: learning curves against steps and against wall time (mean, and the
 spread over seeds), the experience-copy bars (Fig. 3b), the fingertip-distance
-traces of PPO and TD3 on the same goals (Fig. 4), and a markdown summary.
+traces of PPO and TD3 on the same goals (Fig. 4), the reward-constant sweep
+as Fig. 7 draws it, and a markdown summary.
 """
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from herd_robosuite.reach.compare import COMPARISONS, read_curve, read_results
+from herd_robosuite.reach.compare import COMPARISONS, SWEPT_CONSTANTS, read_curve, read_results
 
 
 def _plt():
@@ -128,16 +129,68 @@ def plot_traces(curves_dir: Path, out: Path, algos=("ppo", "td3")) -> Path | Non
     return out
 
 
+SWEEP_MEASURES = (("mean_target_error_cm", "target error (cm, lower is better)"),
+                  ("mean_min_clearance_cm", "obstacle clearance (cm, higher is better)"))
+
+
+def sweep_points(data: dict) -> dict[str, dict[float, list[dict]]]:
+    """The one-at-a-time sweep: constant -> {its value: the rows, one per seed}, the optimal value included."""
+    from herd_robosuite.tasks.reach.reward import RewardConfig
+
+    paper = RewardConfig()
+    points: dict[str, dict[float, list[dict]]] = {name: {} for name in SWEPT_CONSTANTS}
+    for row in data["rows"]:
+        changed = row.get("reward_constants") or {}
+        for name in SWEPT_CONSTANTS:
+            if not changed or set(changed) == {name}:  # the estimated setting changes several: not on a panel
+                points[name].setdefault(float(changed.get(name, getattr(paper, name))), []).append(row)
+    return points
+
+
+def sweep_panels(data: dict, out: Path) -> Path:
+    """Fig. 7: the paper's two measures against each swept constant (mean, seeds as dots), the optimal value dashed."""
+    from herd_robosuite.tasks.reach.reward import RewardConfig
+
+    plt = _plt()
+    paper = RewardConfig()
+    points = sweep_points(data)
+    fig, axes = plt.subplots(len(SWEEP_MEASURES), len(points), figsize=(2.7 * len(points), 5.6), sharey="row",
+                             squeeze=False)
+    for column, (name, by_value) in enumerate(points.items()):
+        values = sorted(by_value)
+        for line, (key, what) in enumerate(SWEEP_MEASURES):
+            ax = axes[line][column]
+            seeds = {v: [row[key] for row in by_value[v]] for v in values}
+            ax.plot(values, [np.mean(seeds[v]) for v in values], "o-", color="tab:blue")
+            for v in values:
+                ax.plot([v] * len(seeds[v]), seeds[v], ".", color="tab:blue", alpha=0.4)
+            ax.axvline(getattr(paper, name), color="black", linestyle="--", linewidth=1)
+            ax.set_xscale("log")
+            ax.set_xticks(values, [f"{v:g}" for v in values])
+            ax.minorticks_off()
+            ax.grid(alpha=0.3)
+            if column == 0:
+                ax.set_ylabel(what, fontsize=8)
+        axes[-1][column].set_xlabel(name)
+    fig.suptitle(f"reward constants, one at a time (dashed: Table II's optimal): {data['robot']}, PPO, "
+                 f"{data['budget']['steps']:,} steps per run", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def summary_table(data: dict) -> list[str]:
-    """Markdown rows: per label, the seeds, Table I error and reward (mean ± std), steps/s and wall time."""
-    lines = ["| label | seeds | Table I error (cm) | tracking error (cm) | reward | steps/s | wall (min) |",
-             "|---|---|---|---|---|---|---|"]
+    """Markdown rows: per label, the seeds, Table I error, clearance and reward (mean ± std), steps/s and wall time."""
+    lines = ["| label | seeds | Table I error (cm) | tracking error (cm) | clearance (cm) | reward | steps/s | wall (min) |",
+             "|---|---|---|---|---|---|---|---|"]
     for label, rows in curve_rows(data).items():
-        error, tracking, reward = (mean_std(r[k] for r in rows) for k in
-                                   ("mean_target_error_cm", "mean_tracking_error_cm", "reward"))
+        error, tracking, clearance, reward = (mean_std(r[k] for r in rows) for k in (
+            "mean_target_error_cm", "mean_tracking_error_cm", "mean_min_clearance_cm", "reward"))
         rate, wall = mean_std(r["training_steps_per_s"] for r in rows), mean_std(r["wall_s"] for r in rows)
         lines.append(f"| {label} | {len(rows)} | {error[0]:.2f} ± {error[1]:.2f} | {tracking[0]:.2f} ± {tracking[1]:.2f}"
-                     f" | {reward[0]:.1f} ± {reward[1]:.1f} | {rate[0]:.0f} | {wall[0] / 60:.1f} |")
+                     f" | {clearance[0]:.2f} ± {clearance[1]:.2f} | {reward[0]:.1f} ± {reward[1]:.1f} | {rate[0]:.0f}"
+                     f" | {wall[0] / 60:.1f} |")
     return lines
 
 
@@ -174,12 +227,17 @@ def report(results_dir: str | Path = "benchmarks/results/reach_compare") -> dict
         if data is None or not data["rows"]:
             continue
         curves_dir = results_dir / "curves" / comparison
-        written[f"{comparison}_curves"] = str(plot_curves(data, curves_dir, results_dir / f"{comparison}_curves.png"))
         budget = data["budget"]
         lines += [f"## {comparison}", "",
                   f"Robot {data['robot']}; {budget['steps']:,} steps per run; seeds {budget['seeds']} (on-policy), "
                   f"{budget['off_policy_seeds']} (off-policy); machine: {data['machine']}.", "",
-                  *summary_table(data), "", f"![{comparison}]({comparison}_curves.png)", ""]
+                  *summary_table(data), ""]
+        if comparison == "sweep":  # training returns of different reward constants do not compare: no curves
+            written["sweep_panels"] = str(sweep_panels(data, results_dir / "sweep_panels.png"))
+            lines += ["![sweep](sweep_panels.png)", ""]
+            continue
+        written[f"{comparison}_curves"] = str(plot_curves(data, curves_dir, results_dir / f"{comparison}_curves.png"))
+        lines += [f"![{comparison}]({comparison}_curves.png)", ""]
         if comparison == "copy":
             written["copy_bars"] = str(copy_bars(data, results_dir / "copy_bars.png"))
             lines += [f"Experience copy against direct: {copy_ratios(data)}", "", "![copy](copy_bars.png)", ""]

@@ -36,6 +36,11 @@ class RewardConfig:
         return asdict(self)
 
 
+#: Table II's "estimated value" column where it differs from the optimal one: the
+#: constants the paper's Fig. 3-5 were trained with, before its Fig. 7 sweep.
+ESTIMATED_CONSTANTS = {"c1": 1000.0, "c3": 60.0, "delta": 0.01, "p": 8.0}
+
+
 def target_term(distance: float, delta: float) -> float:
     """R_T = −L_δ(d): −d²/2 inside |d| < δ, −δ(|d| − δ/2) outside."""
     d = abs(float(distance))
