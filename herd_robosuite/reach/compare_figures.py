@@ -26,6 +26,13 @@ def _plt():
     return plt
 
 
+def _save(fig, out: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    _plt().close(fig)
+    return out
+
+
 def curve_rows(data: dict) -> dict[str, list[dict]]:
     """The comparison's curves (stages of experience copy left out): label -> its rows, one per seed."""
     groups: dict[str, list[dict]] = {}
@@ -69,10 +76,7 @@ def plot_curves(data: dict, curves_dir: Path, out: Path) -> Path:
     axes[0].legend(fontsize=8, title="label (seeds)", title_fontsize=8)
     budget = data["budget"]
     fig.suptitle(f"{data['comparison']}: {data['robot']}, {budget['steps']:,} steps per run", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def copy_bars(data: dict, out: Path) -> Path:
@@ -92,10 +96,7 @@ def copy_bars(data: dict, out: Path) -> Path:
         ax.set_title(title, fontsize=9)
         ax.grid(axis="y", alpha=0.3)
     axes[0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def plot_traces(curves_dir: Path, out: Path, algos=("ppo", "td3")) -> Path | None:
@@ -123,10 +124,7 @@ def plot_traces(curves_dir: Path, out: Path, algos=("ppo", "td3")) -> Path | Non
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("fingertip to target (cm)")
     axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 SWEEP_MEASURES = (("mean_target_error_cm", "target error (cm, lower is better)"),
@@ -174,10 +172,7 @@ def sweep_panels(data: dict, out: Path) -> Path:
         axes[-1][column].set_xlabel(name)
     fig.suptitle(f"reward constants, one at a time (dashed: Table II's optimal): {data['robot']}, PPO, "
                  f"{data['budget']['steps']:,} steps per run", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
+    return _save(fig, out)
 
 
 def summary_table(data: dict) -> list[str]:
