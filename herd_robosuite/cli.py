@@ -53,6 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # the command as typed: what a shipped file records, and what --background starts again
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     mujoco_warnings_to_stderr()
     try:
         return int(args.func(args) or 0)

@@ -140,3 +140,23 @@ def test_a_sweep_run_trains_on_its_constants_and_is_scored_on_the_optimal_ones(t
     assert row["reward"] == pytest.approx(optimal, abs=0.01)
     assert mean_return(policy, n_episodes=10) < optimal  # its own constants punish actions twice as hard
     assert "sweep_panels" in report(results)
+
+
+def test_background_starts_the_command_as_given_detached_and_logs_it(tmp_path, capsys):
+    """main(argv) from Python, not the shell: the detached process runs these arguments, not sys.argv's."""
+    import time
+
+    from herd_robosuite.cli import main
+
+    results, runs = tmp_path / "results", tmp_path / "runs"
+    with pytest.raises(FileNotFoundError, match="no comparison results folder"):
+        report(results)
+    results.mkdir()
+    assert main(["reach", "compare", "report", "--results", str(results), "--runs", str(runs), "--background",
+                 "--json"]) == 0
+    started = json.loads(capsys.readouterr().out)
+    assert started["log"] == str(runs / "report.log")
+    deadline = time.monotonic() + 120
+    while not (results / "summary.md").is_file() and time.monotonic() < deadline:
+        time.sleep(0.5)
+    assert (results / "summary.md").read_text().startswith("# Reach comparisons")

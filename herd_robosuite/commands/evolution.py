@@ -36,7 +36,7 @@ def _evolve(args: argparse.Namespace) -> int:
 
         from herd_robosuite.evolution.evolve import ship_evolved
 
-        command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        command = "herd " + " ".join(shlex.quote(a) for a in args.argv)
         result["shipped"] = str(ship_evolved(config.run_dir, command))
     if args.json:
         keys = ("method", "target", "steps", "wall_s", "success_target", "success_stock", "alpha_final", "run_dir")

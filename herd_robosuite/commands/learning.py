@@ -54,7 +54,6 @@ def _bench_sampler(args: argparse.Namespace) -> int:
 def _train_expert(args: argparse.Namespace) -> int:
     import hashlib
     import shlex
-    import sys
 
     from herd_robosuite.cli import emit
     from herd_robosuite.learning.expert import evaluate, ship_expert, train_expert
@@ -80,7 +79,7 @@ def _train_expert(args: argparse.Namespace) -> int:
                                          target=args.target, alpha=0.0 if alpha is None else alpha,
                                          episodes=args.evaluate or 50, workers=args.workers)
     if args.ship:
-        command = "herd " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        command = "herd " + " ".join(shlex.quote(a) for a in args.argv)
         summary["shipped"] = str(ship_expert(run_dir, args.scene, command, summary["evaluation"], summary))
     emit(summary, args.json)
     return 0

@@ -276,7 +276,7 @@ def _detach(args: argparse.Namespace) -> int:
 
     from herd_robosuite.cli import emit
 
-    argv = [a for a in sys.argv[1:] if a != "--background"]
+    argv = [a for a in args.argv if a != "--background"]
     log = Path(args.runs) / f"{args.what}{'_' + '_'.join(args.only) if args.only else ''}.log"
     log.parent.mkdir(parents=True, exist_ok=True)
     with log.open("a") as handle:
