@@ -76,7 +76,8 @@ def _write_comparison(root, comparison, rows):
 
 
 def _row(name, label, error=1.0, reward=-10.0, tracking=1.0, clearance=5.0, constants=None):
-    return {"name": name, "label": label, "mean_target_error_cm": error, "mean_tracking_error_cm": tracking,
+    seed = int(name.split("_seed")[1].split("_")[0])
+    return {"name": name, "label": label, "seed": seed, "mean_target_error_cm": error, "mean_tracking_error_cm": tracking,
             "mean_min_clearance_cm": clearance, "reward": reward, "training_steps_per_s": 100.0, "wall_s": 60.0,
             "stage": False, "reward_constants": constants or {}}
 
@@ -122,7 +123,7 @@ def test_the_paper_claims_are_judged_by_their_rules(tmp_path):
     page = "\n".join(_script().reach_claims_table(tmp_path))
     verdicts = [line.split(" | ")[1] for line in page.splitlines() if line.startswith("| ") and "verdict" not in line]
     assert verdicts == ["held", "held", "held", "held", "did not hold", "held in part", "held", "not tested"], page
-    assert "PPO +26%" in page and "without d_T, d_O 1.00" in page
+    assert "PPO +26% (per seed +26%; tracking error 1.00 against 1.00 cm" in page and "without d_T, d_O 1.00" in page
     assert "Beaten on both by another value: c1" in page and "clearance 5.00 against 3.00 cm" in page
 
 
