@@ -125,6 +125,8 @@ def test_experience_copy_continues_the_stage_policies(tmp_path):
     ratios = copy_ratios(data)
     assert set(ratios) == {"ppo"} and ratios["ppo"]["seeds"] == 1
     assert "copy_bars" in report(results)
+    summary = (results / "summary.md").read_text()
+    assert f"| ppo | 1 | {ratios['ppo']['reward_gain']:+.1%} |" in summary and "per process" in summary
 
 
 def test_a_sweep_run_trains_on_its_constants_and_is_scored_on_the_optimal_ones(tmp_path):

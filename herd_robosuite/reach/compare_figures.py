@@ -205,6 +205,23 @@ def copy_ratios(data: dict) -> dict:
     return ratios
 
 
+def copy_ratio_table(data: dict) -> list[str]:
+    """Markdown rows of :func:`copy_ratios`."""
+    lines = ["| algorithm | seeds | reward gain | tracking error, copy / direct |", "|---|---|---|---|"]
+    for algo, r in copy_ratios(data).items():
+        gain = "n/a" if r["reward_gain"] is None else f"{r['reward_gain']:+.1%}"
+        ratio = "n/a" if r["tracking_error_ratio"] is None else f"{r['tracking_error_ratio']:.3f}"
+        lines.append(f"| {algo} | {r['seeds']} | {gain} | {ratio} |")
+    return lines
+
+
+def machine_text(machine: dict) -> str:
+    """The machine a comparison ran on, in words (``cpus``: the cores its process could use)."""
+    cores = machine["cpus"]
+    return (f"machine: {cores} core{'s' if cores != 1 else ''} per process, {machine['processor']}, "
+            f"Python {machine['python']}")
+
+
 def report(results_dir: str | Path = "benchmarks/results/reach_compare") -> dict:
     """Draw every figure of the comparisons that have results, and write ``summary.md``; returns what was written."""
     results_dir = Path(results_dir)
@@ -228,7 +245,7 @@ def report(results_dir: str | Path = "benchmarks/results/reach_compare") -> dict
         budget = data["budget"]
         lines += [f"## {comparison}", "",
                   f"Robot {data['robot']}; {budget['steps']:,} steps per run; seeds {budget['seeds']} (on-policy), "
-                  f"{budget['off_policy_seeds']} (off-policy); machine: {data['machine']}.", "",
+                  f"{budget['off_policy_seeds']} (off-policy); {machine_text(data['machine'])}.", "",
                   *summary_table(data), ""]
         if comparison == "sweep":  # training returns of different reward constants do not compare: no curves
             written["sweep_panels"] = str(sweep_panels(data, results_dir / "sweep_panels.png"))
@@ -238,7 +255,8 @@ def report(results_dir: str | Path = "benchmarks/results/reach_compare") -> dict
         lines += [f"![{comparison}]({comparison}_curves.png)", ""]
         if comparison == "copy":
             written["copy_bars"] = str(copy_bars(data, results_dir / "copy_bars.png"))
-            lines += [f"Experience copy against direct: {copy_ratios(data)}", "", "![copy](copy_bars.png)", ""]
+            lines += ["Experience copy against direct training on arcs:", "", *copy_ratio_table(data), "",
+                      "![copy](copy_bars.png)", ""]
         if comparison == "algorithms":
             traces = plot_traces(curves_dir, results_dir / "traces.png")
             if traces:
