@@ -707,32 +707,36 @@ def _claim_convergence(root: Path, algos: dict) -> tuple[str, str]:
     return verdict, f"steps to 90 % of the return's rise, and its largest later fall as a share of the rise: {numbers}"
 
 
+def _reward_gain(copy_reward: float, direct_reward: float) -> float:
+    """Rewards are costs (negative): copy's gain is how much less it pays than direct training."""
+    return (copy_reward - direct_reward) / abs(direct_reward)
+
+
 def _copy_figures(copy: list, direct: list) -> str:
     """Each seed's reward gain and the mean tracking errors: an arc episode's reward is dominated by its rare
     steps inside the obstacle, so the mean gain alone can rest on one seed."""
     by_seed = {r["seed"]: r["reward"] for r in direct}
-    per_seed = ", ".join(f"{(r['reward'] - by_seed[r['seed']]) / abs(by_seed[r['seed']]):+.0%}"
+    per_seed = ", ".join(f"{_reward_gain(r['reward'], by_seed[r['seed']]):+.0%}"
                          for r in sorted(copy, key=lambda r: r["seed"]) if r["seed"] in by_seed)
     tc, td = (statistics.mean(r["mean_tracking_error_cm"] for r in g) for g in (copy, direct))
     return f"per seed {per_seed}; tracking error {tc:.2f} against {td:.2f} cm"
 
 
+COPY_PAPER = {"ppo": "paper +26 %", "td3": "paper: none"}  # Fig. 3b's gains
+
+
 def _claim_copy(groups: dict) -> tuple[str, str]:
-    gains, figures = {}, {}
-    for algo in ("ppo", "td3"):
+    gains, measured = {}, []
+    for algo, paper in COPY_PAPER.items():
         copy, direct = groups.get(f"{algo} experience copy"), groups.get(f"{algo} direct")
         if copy and direct:
-            rc, rd = (statistics.mean(r["reward"] for r in g) for g in (copy, direct))
-            gains[algo] = (rc - rd) / abs(rd)
-            figures[algo] = _copy_figures(copy, direct)
-    if len(gains) < 2:
-        measured = "; ".join(f"{a.upper()} {g:+.0%} ({figures[a]})" for a, g in gains.items())
+            gains[algo] = _reward_gain(*(statistics.mean(r["reward"] for r in g) for g in (copy, direct)))
+            measured.append(f"{algo.upper()} {gains[algo]:+.0%} ({_copy_figures(copy, direct)}; {paper})")
+    if len(gains) < len(COPY_PAPER):
         return "not yet measured", (f"{', '.join(gains) or 'no algorithm'} has both arc runs"
-                                    + (f": reward gain {measured}" if gains else ""))
+                                    + (f": reward gain {'; '.join(measured)}" if gains else ""))
     held = gains["ppo"] > COPY_GAIN_VANISHES and abs(gains["td3"]) < COPY_GAIN_VANISHES
-    return ("held" if held else "did not hold"), (f"reward gain of copy over direct on arcs: PPO {gains['ppo']:+.0%} "
-                                                  f"({figures['ppo']}; paper +26 %), TD3 {gains['td3']:+.0%} "
-                                                  f"({figures['td3']}; paper: none)")
+    return ("held" if held else "did not hold"), f"reward gain of copy over direct on arcs: {', '.join(measured)}"
 
 
 def _claim_traces(root: Path) -> tuple[str, str]:
